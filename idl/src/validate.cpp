@@ -1,0 +1,402 @@
+#include "apo/msg/validate.hpp"
+
+#include <cmath>
+#include <set>
+#include <string>
+#include <string_view>
+
+#include "apo/msg/enums.hpp"
+
+namespace apo::msg {
+namespace {
+
+// Thrown inside this file only; validate() turns it into a Validation.
+struct Invalid {
+  std::string error;
+};
+
+// The field path under check, built as the checks descend ("steps[3].goal_X_WO").
+class Path {
+ public:
+  explicit Path(std::string p) : path_(std::move(p)) {}
+  Path operator/(std::string_view field) const {
+    return Path(path_.empty() ? std::string(field) : path_ + "." + std::string(field));
+  }
+  Path operator[](std::size_t i) const { return Path(path_ + "[" + std::to_string(i) + "]"); }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw Invalid{path_.empty() ? what : path_ + ": " + what};
+  }
+  void require(bool condition, const std::string& what) const {
+    if (!condition) {
+      fail(what);
+    }
+  }
+
+ private:
+  std::string path_;
+};
+
+std::string num(double v) { return std::to_string(v); }
+
+void check_finite(double v, const Path& p) { p.require(std::isfinite(v), "not finite"); }
+
+void check_non_negative(double v, const Path& p) {
+  check_finite(v, p);
+  p.require(v >= 0.0, "negative (" + num(v) + ")");
+}
+
+void check_text(const std::string& s, std::size_t max, const Path& p) {
+  p.require(s.size() <= max,
+            "longer than " + std::to_string(max) + " chars (" + std::to_string(s.size()) + ")");
+}
+
+void check_id(const std::string& s, const Path& p) {
+  p.require(!s.empty(), "empty");
+  check_text(s, Limits::kMaxIdLength, p);
+}
+
+template <NamedEnum E>
+void check_enum(E e, const Path& p) {
+  p.require(in_range(e), "enum value " + std::to_string(static_cast<std::uint32_t>(e)) +
+                             " out of range");
+}
+
+template <class V>
+void check_size(const V& v, std::size_t max, const Path& p) {
+  p.require(v.size() <= max, "more than " + std::to_string(max) + " elements (" +
+                                 std::to_string(v.size()) + ")");
+}
+
+void check(const Header& h, const Path& p) {
+  check_text(h.frame_id(), Limits::kMaxFrameIdLength, p / "frame_id");
+}
+
+void check(const Vector3& v, const Path& p) {
+  check_finite(v.x(), p / "x");
+  check_finite(v.y(), p / "y");
+  check_finite(v.z(), p / "z");
+}
+
+void check_unit(const Vector3& v, const Path& p) {
+  check(v, p);
+  const double n = std::sqrt(v.x() * v.x() + v.y() * v.y() + v.z() * v.z());
+  p.require(std::abs(n - 1.0) <= Limits::kUnitTolerance, "not a unit vector (norm " + num(n) + ")");
+}
+
+void check_unit_or_zero(const Vector3& v, const Path& p) {
+  check(v, p);
+  const double n = std::sqrt(v.x() * v.x() + v.y() * v.y() + v.z() * v.z());
+  p.require(n == 0.0 || std::abs(n - 1.0) <= Limits::kUnitTolerance,
+            "neither zero nor a unit vector (norm " + num(n) + ")");
+}
+
+void check(const Pose& pose, const Path& p) {
+  check(pose.position(), p / "position");
+  const Quaternion& q = pose.orientation();
+  const Path pq = p / "orientation";
+  check_finite(q.w(), pq / "w");
+  check_finite(q.x(), pq / "x");
+  check_finite(q.y(), pq / "y");
+  check_finite(q.z(), pq / "z");
+  const double n = std::sqrt(q.w() * q.w() + q.x() * q.x() + q.y() * q.y() + q.z() * q.z());
+  pq.require(std::abs(n - 1.0) <= Limits::kUnitTolerance,
+             "not a unit quaternion (norm " + num(n) + ")");
+}
+
+void check(const DofTriple& d, const Path& p) {
+  const int sum = d.maintaining() + d.detaching() + d.constraining();
+  p.require(d.maintaining() <= 3 && d.detaching() <= 3 && d.constraining() <= 3 && sum == 3,
+            "DOF triple " + std::to_string(d.maintaining()) + std::to_string(d.detaching()) +
+                std::to_string(d.constraining()) + " does not sum to 3");
+}
+
+void check_key(std::uint64_t key, const Header& h, const Path& p) {
+  p.require(key == h.segment_id(), "segment_id " + std::to_string(key) +
+                                       " differs from header.segment_id " +
+                                       std::to_string(h.segment_id()));
+  p.require(key >= 1, "segment_id must be >= 1");
+}
+
+void check(const CameraIntrinsics& k, const Path& p) {
+  p.require(k.width() >= 1 && k.width() <= Limits::kMaxImageSide,
+            "width " + std::to_string(k.width()) + " out of range");
+  p.require(k.height() >= 1 && k.height() <= Limits::kMaxImageSide,
+            "height " + std::to_string(k.height()) + " out of range");
+  check_finite(k.fx(), p / "fx");
+  check_finite(k.fy(), p / "fy");
+  check_finite(k.cx(), p / "cx");
+  check_finite(k.cy(), p / "cy");
+  (p / "fx").require(k.fx() > 0.0, "not positive");
+  (p / "fy").require(k.fy() > 0.0, "not positive");
+}
+
+void check(const ContactPair& c, const Path& p) {
+  check_id(c.environment_instance_id(), p / "environment_instance_id");
+  check_unit(c.normal_W(), p / "normal_W");
+  check_non_negative(c.overlap_area_m2(), p / "overlap_area_m2");
+}
+
+void check_directions(const std::vector<Vector3>& v, const Path& p) {
+  check_size(v, Limits::kMaxRegionDirections, p);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    check_unit(v[i], p[i]);
+  }
+}
+
+void check(const RelationState& s, const Path& p) {
+  check_enum(s.relation(), p / "relation");
+  check(s.dof(), p / "dof");
+  check_size(s.contacts(), Limits::kMaxContacts, p / "contacts");
+  for (std::size_t i = 0; i < s.contacts().size(); ++i) {
+    check(s.contacts()[i], (p / "contacts")[i]);
+  }
+  check_directions(s.region().maintaining_W(), p / "region" / "maintaining_W");
+  check_directions(s.region().detaching_W(), p / "region" / "detaching_W");
+  check_directions(s.region().constraining_W(), p / "region" / "constraining_W");
+}
+
+void check(const Grasp& g, const Path& p) {
+  check_text(g.grasp_id(), Limits::kMaxIdLength, p / "grasp_id");
+  check(g.X_OG(), p / "X_OG");
+  check_non_negative(g.opening_m(), p / "opening_m");
+}
+
+void check(const PlanStep& s, std::size_t position, const Path& p) {
+  (p / "index").require(s.index() == position,
+                        "index " + std::to_string(s.index()) + " at position " +
+                            std::to_string(position));
+  check_enum(s.task_model(), p / "task_model");
+  check_enum(s.macro(), p / "macro");
+  check_enum(s.from_relation(), p / "from_relation");
+  check_enum(s.to_relation(), p / "to_relation");
+  check(s.entry_X_WO(), p / "entry_X_WO");
+  check(s.approach_X_WO(), p / "approach_X_WO");
+  check(s.goal_X_WO(), p / "goal_X_WO");
+  check_unit_or_zero(s.approach_direction_W(), p / "approach_direction_W");
+  check_size(s.via_X_WO(), Limits::kMaxViaPoints, p / "via_X_WO");
+  for (std::size_t i = 0; i < s.via_X_WO().size(); ++i) {
+    check(s.via_X_WO()[i], (p / "via_X_WO")[i]);
+  }
+  check_non_negative(s.max_travel_m(), p / "max_travel_m");
+}
+
+void check(const StepResult& s, const Path& p) {
+  check_enum(s.status(), p / "status");
+  check_text(s.reason(), Limits::kMaxTextLength, p / "reason");
+  check_non_negative(s.duration_s(), p / "duration_s");
+  check_size(s.contacts(), Limits::kMaxContactEvents, p / "contacts");
+  for (std::size_t i = 0; i < s.contacts().size(); ++i) {
+    const ContactEvent& e = s.contacts()[i];
+    const Path pe = (p / "contacts")[i];
+    check_non_negative(e.time_s(), pe / "time_s");
+    check_id(e.other_instance_id(), pe / "other_instance_id");
+    check_unit_or_zero(e.normal_W(), pe / "normal_W");
+  }
+}
+
+template <class F>
+Validation run(F&& f) {
+  try {
+    f();
+    return {};
+  } catch (const Invalid& e) {
+    return {e.error};
+  }
+}
+
+}  // namespace
+
+Validation validate(const Pose& m) {
+  return run([&] { check(m, Path("")); });
+}
+
+Validation validate(const Image& m) {
+  return run([&] {
+    const Path p("");
+    check(m.header(), p / "header");
+    check_enum(m.encoding(), p / "encoding");
+    (p / "width").require(m.width() >= 1 && m.width() <= Limits::kMaxImageSide,
+                          "out of range (" + std::to_string(m.width()) + ")");
+    (p / "height").require(m.height() >= 1 && m.height() <= Limits::kMaxImageSide,
+                           "out of range (" + std::to_string(m.height()) + ")");
+    const std::uint32_t bytes_per_pixel = 1;  // mono8 is the only encoding
+    (p / "step").require(m.step() >= m.width() * bytes_per_pixel,
+                         "step " + std::to_string(m.step()) + " shorter than a row of " +
+                             std::to_string(m.width() * bytes_per_pixel) + " bytes");
+    const std::uint64_t expected = std::uint64_t{m.step()} * m.height();
+    (p / "data").require(m.data().size() == expected,
+                         "size " + std::to_string(m.data().size()) + " != step * height = " +
+                             std::to_string(expected));
+  });
+}
+
+Validation validate(const RangeImage& m) {
+  return run([&] {
+    const Path p("");
+    check(m.header(), p / "header");
+    check_enum(m.purpose(), p / "purpose");
+    check(m.intrinsics(), p / "intrinsics");
+    check(m.X_WS(), p / "X_WS");
+    check_non_negative(m.min_depth_m(), p / "min_depth_m");
+    check_finite(m.max_depth_m(), p / "max_depth_m");
+    (p / "max_depth_m").require(m.max_depth_m() > m.min_depth_m(), "not above min_depth_m");
+    const std::uint64_t expected = std::uint64_t{m.intrinsics().width()} * m.intrinsics().height();
+    (p / "depth_m").require(m.depth_m().size() == expected,
+                            "size " + std::to_string(m.depth_m().size()) +
+                                " != width * height = " + std::to_string(expected));
+    for (std::size_t i = 0; i < m.depth_m().size(); ++i) {
+      const float d = m.depth_m()[i];
+      // NaN marks a missing return; anything else must be a finite, non-negative depth.
+      if (!std::isnan(d) && !(std::isfinite(d) && d >= 0.0f)) {
+        (p / "depth_m")[i].fail("invalid depth " + num(d) + " (use NaN for no return)");
+      }
+    }
+  });
+}
+
+Validation validate(const CaptureRequest& m) {
+  return run([&] {
+    const Path p("");
+    check(m.header(), p / "header");
+    check_enum(m.purpose(), p / "purpose");
+    if (m.purpose() == CAPTURE_POST_SEGMENT) {
+      (p / "header" / "segment_id")
+          .require(m.header().segment_id() >= 1, "a post-segment capture needs a segment id");
+    }
+  });
+}
+
+Validation validate(const SegmentEvent& m) {
+  return run([&] {
+    const Path p("");
+    check_key(m.segment_id(), m.header(), p / "segment_id");
+    check(m.header(), p / "header");
+    check_enum(m.kind(), p / "kind");
+    for (const auto& [value, name] : {std::pair{m.motion_measure(), "motion_measure"},
+                                      std::pair{m.peak_motion_measure(), "peak_motion_measure"}}) {
+      check_finite(value, p / name);
+      (p / name).require(value >= 0.0f && value <= 1.0f, "outside [0, 1] (" + num(value) + ")");
+    }
+    if (m.kind() != SEGMENT_TASK_STARTED) {
+      (p / "last_frame").require(m.last_frame() >= m.first_frame(), "before first_frame");
+      (p / "end_stamp_ns").require(m.end_stamp_ns() >= m.start_stamp_ns(), "before start");
+    }
+  });
+}
+
+Validation validate(const WorldModel& m) {
+  return run([&] {
+    const Path p("");
+    check_key(m.segment_id(), m.header(), p / "segment_id");
+    check(m.header(), p / "header");
+    check_enum(m.phase(), p / "phase");
+    check_size(m.objects(), Limits::kMaxObjects, p / "objects");
+    std::set<std::string> ids;
+    for (std::size_t i = 0; i < m.objects().size(); ++i) {
+      const ObjectInstance& o = m.objects()[i];
+      const Path po = (p / "objects")[i];
+      check_id(o.instance_id(), po / "instance_id");
+      check_id(o.model_id(), po / "model_id");
+      check(o.X_WO(), po / "X_WO");
+      check_non_negative(o.fit_rms_m(), po / "fit_rms_m");
+      check_finite(o.fit_inlier_ratio(), po / "fit_inlier_ratio");
+      (po / "fit_inlier_ratio")
+          .require(o.fit_inlier_ratio() >= 0.0 && o.fit_inlier_ratio() <= 1.0, "outside [0, 1]");
+      (po / "instance_id").require(ids.insert(o.instance_id()).second, "duplicate instance id");
+    }
+    const std::string& manipulated = m.manipulated_instance_id();
+    check_text(manipulated, Limits::kMaxIdLength, p / "manipulated_instance_id");
+    (p / "manipulated_instance_id")
+        .require(manipulated.empty() || ids.count(manipulated) == 1,
+                 "'" + manipulated + "' is not among the objects");
+  });
+}
+
+Validation validate(const RelationTransition& m) {
+  return run([&] {
+    const Path p("");
+    check_key(m.segment_id(), m.header(), p / "segment_id");
+    check(m.header(), p / "header");
+    check_id(m.manipulated_instance_id(), p / "manipulated_instance_id");
+    check_id(m.model_id(), p / "model_id");
+    check(m.X_WO_pre(), p / "X_WO_pre");
+    check(m.X_WO_post(), p / "X_WO_post");
+    check(m.pre(), p / "pre");
+    check(m.post(), p / "post");
+    check_size(m.path(), Limits::kMaxPathSteps, p / "path");
+    for (std::size_t i = 0; i < m.path().size(); ++i) {
+      const PathStep& s = m.path()[i];
+      check_enum(s.relation(), (p / "path")[i] / "relation");
+      check(s.X_WO(), (p / "path")[i] / "X_WO");
+      check_unit_or_zero(s.motion_W(), (p / "path")[i] / "motion_W");
+    }
+    if (!m.path().empty()) {
+      (p / "path").require(m.path().front().relation() == m.pre().relation(),
+                           "does not start at the pre relation");
+      (p / "path").require(m.path().back().relation() == m.post().relation(),
+                           "does not end at the post relation");
+    }
+  });
+}
+
+Validation validate(const TaskPlan& m) {
+  return run([&] {
+    const Path p("");
+    check_key(m.segment_id(), m.header(), p / "segment_id");
+    check(m.header(), p / "header");
+    check_enum(m.status(), p / "status");
+    check_text(m.reason(), Limits::kMaxTextLength, p / "reason");
+    check_enum(m.goal_relation(), p / "goal_relation");
+    check_size(m.steps(), Limits::kMaxPlanSteps, p / "steps");
+    if (m.status() == PLAN_OK) {
+      check_id(m.manipulated_instance_id(), p / "manipulated_instance_id");
+      check_id(m.model_id(), p / "model_id");
+      check(m.grasp(), p / "grasp");
+      (p / "steps").require(!m.steps().empty(), "a successful plan has no steps");
+    } else {
+      (p / "reason").require(!m.reason().empty(), "a failed plan must say why");
+    }
+    for (std::size_t i = 0; i < m.steps().size(); ++i) {
+      check(m.steps()[i], i, (p / "steps")[i]);
+    }
+  });
+}
+
+Validation validate(const ExecutionResult& m) {
+  return run([&] {
+    const Path p("");
+    check_key(m.segment_id(), m.header(), p / "segment_id");
+    check(m.header(), p / "header");
+    check_text(m.manipulated_instance_id(), Limits::kMaxIdLength, p / "manipulated_instance_id");
+    check_size(m.steps(), Limits::kMaxPlanSteps, p / "steps");
+    for (std::size_t i = 0; i < m.steps().size(); ++i) {
+      check(m.steps()[i], (p / "steps")[i]);
+    }
+    check_enum(m.expected_relation(), p / "expected_relation");
+    check_enum(m.achieved_relation(), p / "achieved_relation");
+    check(m.achieved_dof(), p / "achieved_dof");
+    check(m.final_X_WO(), p / "final_X_WO");
+    check_non_negative(m.position_error_m(), p / "position_error_m");
+    check_non_negative(m.orientation_error_rad(), p / "orientation_error_rad");
+    check_enum(m.verdict(), p / "verdict");
+    check_text(m.reason(), Limits::kMaxTextLength, p / "reason");
+    if (m.verdict() != VERDICT_VERIFIED) {
+      (p / "reason").require(!m.reason().empty(), "a failed or rejected result must say why");
+    }
+  });
+}
+
+Validation validate(const ServiceStatus& m) {
+  return run([&] {
+    const Path p("");
+    check_id(m.service(), p / "service");
+    check_text(m.host(), Limits::kMaxHostLength, p / "host");
+    (p / "pid").require(m.pid() > 0, "not positive");
+    check(m.header(), p / "header");
+    check_text(m.implementation(), Limits::kMaxIdLength, p / "implementation");
+    check_enum(m.state(), p / "state");
+    check_text(m.last_error(), Limits::kMaxTextLength, p / "last_error");
+  });
+}
+
+}  // namespace apo::msg

@@ -1,0 +1,97 @@
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "apo/msg/json.hpp"
+#include "apo/msg/testing/samples.hpp"
+
+namespace apo::msg {
+namespace {
+
+using testing::sample;
+
+template <class T>
+class JsonRoundTripTest : public ::testing::Test {};
+using MessageTypes = ::testing::Types<Image, CaptureRequest, SegmentEvent, WorldModel,
+                                      RelationTransition, TaskPlan, ExecutionResult, ServiceStatus>;
+TYPED_TEST_SUITE(JsonRoundTripTest, MessageTypes);
+
+// Decoding the encoding gives back the same message (generated types compare member-wise).
+TYPED_TEST(JsonRoundTripTest, DecodeOfEncodeIsIdentity) {
+  const TypeParam m = sample<TypeParam>();
+  EXPECT_TRUE(from_json<TypeParam>(to_json(m)) == m);
+}
+
+TEST(JsonTest, RangeImageNanTravelsAsNull) {
+  const RangeImage m = sample<RangeImage>();
+  const nlohmann::json j = to_json(m);
+  EXPECT_TRUE(j["depth_m"][5].is_null());
+  const RangeImage back = from_json<RangeImage>(j);
+  EXPECT_TRUE(std::isnan(back.depth_m()[5]));
+  EXPECT_EQ(back.depth_m()[4], 0.8f);
+}
+
+TEST(JsonTest, EnumsUseTheirNames) {
+  const nlohmann::json j = to_json(sample<TaskPlan>());
+  EXPECT_EQ(j["steps"][2]["task_model"], "S-to-A");
+  EXPECT_EQ(j["steps"][2]["macro"], "move-to-contact");
+  EXPECT_EQ(j["goal_relation"], "A");
+}
+
+TEST(JsonTest, BytesAreBase64) {
+  Image m = sample<Image>();
+  m.data() = {'M', 'a', 'n'};
+  EXPECT_EQ(to_json(m)["data"], "TWFu");
+  EXPECT_EQ(base64_decode("TWE="), (std::vector<std::uint8_t>{'M', 'a'}));
+  EXPECT_EQ(base64_decode("TQ=="), (std::vector<std::uint8_t>{'M'}));
+  EXPECT_THROW(base64_decode("TQ="), JsonError);
+  EXPECT_THROW(base64_decode("T!=="), JsonError);
+}
+
+TEST(JsonTest, MissingFieldsKeepDefaults) {
+  const auto m = from_json<CaptureRequest>(nlohmann::json{{"capture_id", 9}});
+  EXPECT_EQ(m.capture_id(), 9u);
+  EXPECT_EQ(m.purpose(), CAPTURE_INITIAL);
+}
+
+TEST(JsonTest, UnknownKeyIsNamed) {
+  try {
+    from_json<WorldModel>(nlohmann::json::parse(R"({"objects": [{"instance_id": "a", "colour": 1}]})"));
+    FAIL() << "accepted an unknown key";
+  } catch (const JsonError& e) {
+    EXPECT_STREQ(e.what(), "objects[0].colour: unknown key");
+  }
+}
+
+TEST(JsonTest, WrongTypeIsNamed) {
+  try {
+    from_json<WorldModel>(
+        nlohmann::json::parse(R"({"objects": [{"X_WO": {"position": {"x": "1"}}}]})"));
+    FAIL() << "accepted a string for a number";
+  } catch (const JsonError& e) {
+    EXPECT_STREQ(e.what(), "objects[0].X_WO.position.x: expected number, got string");
+  }
+}
+
+TEST(JsonTest, UnknownEnumNameIsNamed) {
+  try {
+    from_json<TaskPlan>(nlohmann::json{{"goal_relation", "Z"}});
+    FAIL() << "accepted relation Z";
+  } catch (const JsonError& e) {
+    EXPECT_STREQ(e.what(), "goal_relation: unknown value 'Z' (one of: S, A, B, C, D, E, F, G, H, I)");
+  }
+}
+
+TEST(JsonTest, NegativeUnsignedIsRejected) {
+  EXPECT_THROW(from_json<CaptureRequest>(nlohmann::json{{"capture_id", -1}}), JsonError);
+}
+
+TEST(JsonTest, AbbreviateShortensLongArraysAndStrings) {
+  const nlohmann::json j = abbreviate(to_json(sample<RangeImage>()), 16, 64);
+  EXPECT_EQ(j["depth_m"], "<768 elements>");
+  EXPECT_EQ(j["intrinsics"]["width"], 32);
+}
+
+}  // namespace
+}  // namespace apo::msg

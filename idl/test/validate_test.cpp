@@ -1,0 +1,156 @@
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "apo/msg/testing/samples.hpp"
+#include "apo/msg/validate.hpp"
+
+namespace apo::msg {
+namespace {
+
+using testing::sample;
+
+template <class T>
+class ValidSampleTest : public ::testing::Test {};
+using MessageTypes = ::testing::Types<Image, RangeImage, CaptureRequest, SegmentEvent, WorldModel,
+                                      RelationTransition, TaskPlan, ExecutionResult, ServiceStatus>;
+TYPED_TEST_SUITE(ValidSampleTest, MessageTypes);
+
+// The reference samples are valid, so every rejection below is caused by the one change it makes.
+TYPED_TEST(ValidSampleTest, ReferenceSampleIsValid) {
+  EXPECT_EQ(validate(sample<TypeParam>()).error, "");
+}
+
+TEST(ValidateTest, ImageDataSizeMustMatchStepTimesHeight) {
+  Image m = sample<Image>();
+  m.data().pop_back();
+  EXPECT_EQ(validate(m).error, "data: size 3071 != step * height = 3072");
+}
+
+TEST(ValidateTest, ImageStepShorterThanRowIsRejected) {
+  Image m = sample<Image>();
+  m.step(10);
+  m.data().resize(10 * 48);
+  EXPECT_NE(validate(m).error.find("step: step 10 shorter than a row"), std::string::npos);
+}
+
+TEST(ValidateTest, EnumOutOfRangeIsRejected) {
+  Image m = sample<Image>();
+  m.encoding(static_cast<PixelEncoding>(9));
+  EXPECT_EQ(validate(m).error, "encoding: enum value 9 out of range");
+}
+
+TEST(ValidateTest, RangeImageAllowsNanButNotInfinityOrNegative) {
+  RangeImage m = sample<RangeImage>();
+  m.depth_m()[0] = std::nanf("");
+  EXPECT_TRUE(validate(m).ok());
+  m.depth_m()[3] = INFINITY;
+  EXPECT_NE(validate(m).error.find("depth_m[3]: invalid depth"), std::string::npos);
+  m.depth_m()[3] = -0.5f;
+  EXPECT_NE(validate(m).error.find("depth_m[3]"), std::string::npos);
+}
+
+TEST(ValidateTest, RangeImageDepthCountMustMatchIntrinsics) {
+  RangeImage m = sample<RangeImage>();
+  m.depth_m().resize(10);
+  EXPECT_EQ(validate(m).error, "depth_m: size 10 != width * height = 768");
+}
+
+TEST(ValidateTest, NanPoseIsRejectedWithItsPath) {
+  WorldModel m = sample<WorldModel>();
+  m.objects()[1].X_WO().position().y(std::nan(""));
+  EXPECT_EQ(validate(m).error, "objects[1].X_WO.position.y: not finite");
+}
+
+TEST(ValidateTest, NonUnitQuaternionIsRejected) {
+  WorldModel m = sample<WorldModel>();
+  m.objects()[0].X_WO().orientation().w(0.5);
+  EXPECT_NE(validate(m).error.find("objects[0].X_WO.orientation: not a unit quaternion"),
+            std::string::npos);
+}
+
+TEST(ValidateTest, KeyMustEqualHeaderSegmentId) {
+  WorldModel m = sample<WorldModel>();
+  m.segment_id(5);
+  EXPECT_EQ(validate(m).error, "segment_id: segment_id 5 differs from header.segment_id 2");
+}
+
+TEST(ValidateTest, ManipulatedInstanceMustExist) {
+  WorldModel m = sample<WorldModel>();
+  m.manipulated_instance_id("stick-9");
+  EXPECT_EQ(validate(m).error, "manipulated_instance_id: 'stick-9' is not among the objects");
+}
+
+TEST(ValidateTest, DuplicateInstanceIdsAreRejected) {
+  WorldModel m = sample<WorldModel>();
+  m.objects()[2].instance_id("castle-1");
+  m.manipulated_instance_id("castle-1");
+  EXPECT_EQ(validate(m).error, "objects[2].instance_id: duplicate instance id");
+}
+
+TEST(ValidateTest, OversizedSequenceIsRejected) {
+  WorldModel m = sample<WorldModel>();
+  m.objects().resize(Limits::kMaxObjects + 1, m.objects()[0]);
+  EXPECT_NE(validate(m).error.find("objects: more than 256 elements"), std::string::npos);
+}
+
+TEST(ValidateTest, DofTripleMustSumToThree) {
+  RelationTransition m = sample<RelationTransition>();
+  m.post().dof().constraining(1);
+  EXPECT_EQ(validate(m).error, "post.dof: DOF triple 211 does not sum to 3");
+}
+
+TEST(ValidateTest, PathMustRunFromPreToPost) {
+  RelationTransition m = sample<RelationTransition>();
+  m.path().back().relation(RELATION_E);
+  EXPECT_EQ(validate(m).error, "path: does not end at the post relation");
+}
+
+TEST(ValidateTest, ContactNormalMustBeUnit) {
+  RelationTransition m = sample<RelationTransition>();
+  m.post().contacts()[0].normal_W().z(2.0);
+  EXPECT_NE(validate(m).error.find("post.contacts[0].normal_W: not a unit vector"),
+            std::string::npos);
+}
+
+TEST(ValidateTest, PlanStepIndicesMustBeInOrder) {
+  TaskPlan m = sample<TaskPlan>();
+  m.steps()[1].index(5);
+  EXPECT_EQ(validate(m).error, "steps[1].index: index 5 at position 1");
+}
+
+TEST(ValidateTest, FailedPlanMustSayWhy) {
+  TaskPlan m = sample<TaskPlan>();
+  m.status(PLAN_FAILED);
+  EXPECT_EQ(validate(m).error, "reason: a failed plan must say why");
+  m.reason("every grasp collides with castle-1");
+  EXPECT_TRUE(validate(m).ok());
+}
+
+TEST(ValidateTest, NonVerifiedResultMustSayWhy) {
+  ExecutionResult m = sample<ExecutionResult>();
+  m.verdict(VERDICT_FAILED);
+  EXPECT_EQ(validate(m).error, "reason: a failed or rejected result must say why");
+}
+
+TEST(ValidateTest, OverlongIdIsRejected) {
+  ServiceStatus m = sample<ServiceStatus>();
+  m.service(std::string(65, 'x'));
+  EXPECT_EQ(validate(m).error, "service: longer than 64 chars (65)");
+}
+
+TEST(ValidateTest, SegmentEventMotionMustBeAFraction) {
+  SegmentEvent m = sample<SegmentEvent>();
+  m.motion_measure(1.5f);
+  EXPECT_NE(validate(m).error.find("motion_measure: outside [0, 1]"), std::string::npos);
+}
+
+TEST(ValidateTest, PostSegmentCaptureNeedsSegment) {
+  CaptureRequest m = sample<CaptureRequest>();
+  m.header().segment_id(0);
+  EXPECT_EQ(validate(m).error, "header.segment_id: a post-segment capture needs a segment id");
+}
+
+}  // namespace
+}  // namespace apo::msg

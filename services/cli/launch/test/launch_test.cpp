@@ -1,0 +1,332 @@
+// The launcher as a real process supervising real child processes (the test helper).
+
+#include <signal.h>
+#include <sys/prctl.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "launch_process.hpp"
+
+namespace apo::launch::testing {
+namespace {
+
+using Json = nlohmann::json;
+
+const std::string kHelper = APO_LAUNCH_TEST_HELPER;
+
+class LaunchTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    // Children orphaned by a killed launcher come to this process, which reaps them.
+    ::prctl(PR_SET_CHILD_SUBREAPER, 1);
+  }
+
+  void TearDown() override {
+    // Whatever a failed test left running is ended here, by pid.
+    for (const auto& entry : std::filesystem::directory_iterator(dir_.path())) {
+      if (entry.path().extension() == ".pids") {
+        for (const pid_t pid : read_pids(entry.path())) {
+          if (!wait_gone(pid, 0ms)) {
+            ::kill(pid, SIGKILL);
+            wait_gone(pid);
+          }
+        }
+      }
+    }
+  }
+
+  // A service running the test helper with `args`; its pid goes to <name>.pids.
+  Json helper(const std::string& name, std::vector<std::string> args) const {
+    std::vector<std::string> command = {kHelper, "--pid-file", pids_file(name)};
+    command.insert(command.end(), args.begin(), args.end());
+    return Json{{"name", name}, {"command", command}, {"restart_backoff_s", {0.05, 0.2}}};
+  }
+
+  std::string pids_file(const std::string& name) const {
+    return (dir_.path() / (name + ".pids")).string();
+  }
+
+  std::string write_launch_file(const Json& services, const Json& extra = Json::object()) const {
+    Json file = extra;
+    file["services"] = services;
+    return dir_.write("test.json", file.dump(2)).string();
+  }
+
+  TempDir dir_;
+};
+
+TEST_F(LaunchTest, PrefixesEachLineWithTheServiceName) {
+  const auto file = write_launch_file(Json::array(
+      {helper("talker", {"--out", "hello", "--out", "second line", "--err", "oops", "--partial",
+                         "no newline", "--exit", "0"})}));
+  CapturedProcess launcher({launcher_path(), file});
+  ASSERT_EQ(launcher.wait_exit(), 0) << launcher.output();
+  EXPECT_EQ(launcher.count("[talker] hello"), 1u) << launcher.output();
+  EXPECT_EQ(launcher.count("[talker] second line"), 1u);
+  EXPECT_EQ(launcher.count("[talker] oops"), 1u);
+  EXPECT_EQ(launcher.count("[talker] no newline"), 1u);
+  EXPECT_TRUE(launcher.wait_for("[launch] talker exited with status 0"));
+}
+
+TEST_F(LaunchTest, RelaysStatusAndPassesEnvironment) {
+  Json service = helper("env", {"--print-env", "APO_TEST_VALUE", "--print-env", "NOTIFY_SOCKET",
+                                "--status", "warming up"});
+  service["environment"] = {{"APO_TEST_VALUE", "${APO_TEST_BASE}-service"}};
+  const auto file = write_launch_file(Json::array({service}),
+                                      {{"environment", {{"APO_TEST_BASE", "file"}}}});
+  CapturedProcess launcher({launcher_path(), file});
+  ASSERT_TRUE(launcher.wait_for("[launch] env status: warming up")) << launcher.output();
+  EXPECT_EQ(launcher.count("[env] APO_TEST_VALUE=file-service"), 1u) << launcher.output();
+  const auto socket = launcher.wait_for("[env] NOTIFY_SOCKET=/");
+  EXPECT_TRUE(socket) << launcher.output();
+  launcher.send_signal(SIGTERM);
+  EXPECT_EQ(launcher.wait_exit(), 0) << launcher.output();
+}
+
+TEST_F(LaunchTest, RestartsACrashedService) {
+  const auto state = (dir_.path() / "crash.count").string();
+  const auto file = write_launch_file(
+      Json::array({helper("crasher", {"--crash-times", "1", "--state", state})}));
+  CapturedProcess launcher({launcher_path(), file});
+  ASSERT_TRUE(launcher.wait_for_count("[launch] crasher ready", 2)) << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] crasher exited with signal 11, restarting in 0.05 s (1/5)"), 1u)
+      << launcher.output();
+  const auto pids = read_pids(pids_file("crasher"));
+  ASSERT_EQ(pids.size(), 2u);
+  EXPECT_TRUE(wait_gone(pids[0], 0ms));
+  EXPECT_FALSE(wait_gone(pids[1], 0ms)) << "the restarted instance is running";
+  launcher.send_signal(SIGTERM);
+  EXPECT_EQ(launcher.wait_exit(), 0) << launcher.output();
+  EXPECT_TRUE(wait_gone(pids[1]));
+}
+
+TEST_F(LaunchTest, GivesUpAfterMaxRestarts) {
+  Json crasher = helper("crasher", {"--crash"});
+  crasher["max_restarts"] = 2;
+  Json steady = helper("steady", {});
+  const auto file = write_launch_file(Json::array({crasher, steady}));
+  CapturedProcess launcher({launcher_path(), file});
+  ASSERT_TRUE(launcher.wait_for("[launch] crasher exited with signal 11, giving up after 2 restarts"))
+      << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] crasher ready"), 3u) << launcher.output();
+  EXPECT_EQ(launcher.count("restarting in 0.05 s (1/2)"), 1u);
+  EXPECT_EQ(launcher.count("restarting in 0.1 s (2/2)"), 1u) << "back-off doubles";
+  EXPECT_EQ(read_pids(pids_file("crasher")).size(), 3u);
+  // The other service keeps running; at the end the launcher reports the failure.
+  ASSERT_TRUE(launcher.wait_for("[launch] steady ready"));
+  launcher.send_signal(SIGTERM);
+  EXPECT_EQ(launcher.wait_exit(), 1) << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] failed permanently: crasher"), 1u) << launcher.output();
+}
+
+TEST_F(LaunchTest, ExitsOnItsOwnWhenEveryServiceHasEnded) {
+  Json failing = helper("failing", {"--exit", "3"});
+  failing["restart"] = "never";
+  const auto file = write_launch_file(Json::array({failing, helper("done", {"--exit", "0"})}));
+  CapturedProcess launcher({launcher_path(), file});
+  EXPECT_EQ(launcher.wait_exit(), 1) << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] failing exited with status 3, not restarting"), 1u)
+      << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] done exited with status 0"), 1u) << launcher.output();
+}
+
+TEST_F(LaunchTest, SigtermStopsEveryChild) {
+  Json stubborn = helper("stubborn", {"--ignore-term"});
+  stubborn["stop_timeout_s"] = 0.3;
+  const auto grandchildren = (dir_.path() / "grandchild.pids").string();
+  const auto file = write_launch_file(
+      Json::array({helper("a", {}), helper("b", {"--grandchild", grandchildren}), stubborn}));
+  CapturedProcess launcher({launcher_path(), file});
+  for (const char* name : {"a", "b", "stubborn"}) {
+    ASSERT_TRUE(launcher.wait_for(std::string("[launch] ") + name + " ready")) << launcher.output();
+  }
+  std::vector<pid_t> pids;
+  for (const char* name : {"a", "b", "stubborn"}) {
+    const auto p = read_pids(pids_file(name));
+    ASSERT_EQ(p.size(), 1u);
+    pids.push_back(p[0]);
+  }
+  const auto grandchild = read_pids(grandchildren);
+  ASSERT_EQ(grandchild.size(), 1u);
+
+  launcher.send_signal(SIGTERM);
+  EXPECT_EQ(launcher.wait_exit(), 0) << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] received SIGTERM, stopping 3 services"), 1u)
+      << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] a stopping"), 1u) << "the child's STOPPING=1";
+  EXPECT_EQ(launcher.count("[launch] a stopped (pid"), 1u) << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] stubborn did not stop within 0.3 s, sending SIGKILL"), 1u)
+      << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] stubborn killed"), 1u) << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] all services stopped"), 1u) << launcher.output();
+  for (const pid_t pid : pids) {
+    EXPECT_TRUE(wait_gone(pid, 0ms)) << "pid " << pid << " outlived the launcher";
+  }
+  EXPECT_TRUE(wait_gone(grandchild[0], 0ms)) << "the service's own child outlived the launcher";
+}
+
+TEST_F(LaunchTest, SigkillOfTheLauncherLeavesNoOrphans) {
+  const auto file = write_launch_file(Json::array({helper("a", {}), helper("b", {})}));
+  CapturedProcess launcher({launcher_path(), file});
+  ASSERT_TRUE(launcher.wait_for("[launch] a ready")) << launcher.output();
+  ASSERT_TRUE(launcher.wait_for("[launch] b ready")) << launcher.output();
+  const auto a = read_pids(pids_file("a"));
+  const auto b = read_pids(pids_file("b"));
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(b.size(), 1u);
+  launcher.send_signal(SIGKILL);
+  EXPECT_EQ(launcher.wait_exit(), 128 + SIGKILL);
+  // PR_SET_PDEATHSIG: each child got SIGTERM when the launcher died.
+  EXPECT_TRUE(wait_gone(a[0]));
+  EXPECT_TRUE(wait_gone(b[0]));
+}
+
+TEST_F(LaunchTest, WatchdogExpiryRestartsTheService) {
+  const auto state = (dir_.path() / "starts.count").string();
+  Json hanging = helper("hanging", {"--watchdog-pings", "3", "--print-env", "WATCHDOG_USEC"});
+  hanging["watchdog_s"] = 0.4;
+  Json healthy = helper("healthy", {});
+  healthy["watchdog_s"] = 0.4;
+  const auto file = write_launch_file(Json::array({hanging, healthy}));
+  CapturedProcess launcher({launcher_path(), file});
+  ASSERT_TRUE(launcher.wait_for("[launch] hanging watchdog timeout: no WATCHDOG=1 within 0.4 s"))
+      << launcher.output();
+  EXPECT_EQ(launcher.count("[hanging] WATCHDOG_USEC=400000"), 1u) << launcher.output();
+  ASSERT_TRUE(launcher.wait_for("[launch] hanging exited with signal 6, restarting"))
+      << launcher.output();
+  ASSERT_TRUE(launcher.wait_for_count("[launch] hanging ready", 2)) << launcher.output();
+  // The one that keeps pinging is left alone.
+  EXPECT_EQ(launcher.count("[launch] healthy watchdog"), 0u) << launcher.output();
+  EXPECT_EQ(read_pids(pids_file("healthy")).size(), 1u);
+  launcher.send_signal(SIGINT);
+  EXPECT_EQ(launcher.wait_exit(), 0) << launcher.output();
+}
+
+TEST_F(LaunchTest, ReadyTimeoutCountsAsFailure) {
+  Json silent = helper("silent", {"--no-ready"});
+  silent["ready_timeout_s"] = 0.2;
+  silent["restart"] = "never";
+  const auto file = write_launch_file(Json::array({silent}));
+  CapturedProcess launcher({launcher_path(), file});
+  EXPECT_EQ(launcher.wait_exit(), 1) << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] silent not ready within 0.2 s, stopping it"), 1u)
+      << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] silent exited with signal 15, not restarting"), 0u);
+  EXPECT_EQ(launcher.count("[launch] silent exited with status 0, not restarting"), 1u)
+      << launcher.output();
+}
+
+TEST_F(LaunchTest, SimpleServiceIsUpWhenStarted) {
+  Json simple = helper("simple", {"--no-ready"});
+  simple["type"] = "simple";
+  simple["ready_timeout_s"] = 0.1;  // not used for type simple
+  const auto file = write_launch_file(Json::array({simple}));
+  CapturedProcess launcher({launcher_path(), file});
+  ASSERT_TRUE(launcher.wait_for("[launch] simple started")) << launcher.output();
+  launcher.send_signal(SIGTERM);
+  EXPECT_EQ(launcher.wait_exit(), 0) << launcher.output();
+  EXPECT_EQ(launcher.count("not ready"), 0u) << launcher.output();
+}
+
+TEST_F(LaunchTest, NotifiesItsOwnSupervisorOnceEverythingIsUp) {
+  // The launcher under systemd (or under another launcher): READY=1 once all services are up.
+  const auto outer = write_launch_file(Json::array({helper("x", {}), helper("y", {})}));
+  Json inner_service = {{"name", "inner"}, {"command", {launcher_path(), outer}}};
+  const auto nested = dir_.write("nested.json", Json{{"services", {inner_service}}}.dump());
+  CapturedProcess launcher({launcher_path(), nested.string()});
+  ASSERT_TRUE(launcher.wait_for("[launch] inner ready")) << launcher.output();
+  EXPECT_EQ(launcher.count("[inner] [launch] x ready"), 1u) << launcher.output();
+  EXPECT_EQ(launcher.count("[inner] [launch] y ready"), 1u) << launcher.output();
+  ASSERT_TRUE(launcher.wait_for("[launch] inner status: 2 of 2 services up")) << launcher.output();
+  launcher.send_signal(SIGTERM);
+  EXPECT_EQ(launcher.wait_exit(), 0) << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] inner stopping"), 1u) << launcher.output();
+  for (const char* name : {"x", "y"}) {
+    for (const pid_t pid : read_pids(pids_file(name))) {
+      EXPECT_TRUE(wait_gone(pid, 0ms));
+    }
+  }
+}
+
+TEST_F(LaunchTest, PrintShowsExpandedCommandLines) {
+  Json a = {{"name", "a"},
+            {"command", {"${APO_BIN_DIR}/apo-a", "--config", "two words"}},
+            {"environment", {{"APO_DOMAIN_ID", "4"}}}};
+  Json b = {{"name", "b"}, {"command", {"/bin/true"}}};
+  const auto file = write_launch_file(Json::array({a, b}));
+  CapturedProcess launcher({launcher_path(), file, "--print"}, {{"APO_BIN_DIR", "/opt/apo"}});
+  ASSERT_EQ(launcher.wait_exit(), 0) << launcher.output();
+  EXPECT_EQ(launcher.lines(), (std::vector<std::string>{
+                                  "a: APO_DOMAIN_ID=4 /opt/apo/apo-a --config 'two words'",
+                                  "b: /bin/true"}));
+}
+
+TEST_F(LaunchTest, OnlyRunsTheNamedServices) {
+  Json missing = {{"name", "missing"}, {"command", {"/nonexistent/apo-missing"}}};
+  const auto file = write_launch_file(Json::array({helper("a", {"--exit", "0"}), missing}));
+  CapturedProcess launcher({launcher_path(), file, "--only", "a"});
+  EXPECT_EQ(launcher.wait_exit(), 0) << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] a exited with status 0"), 1u) << launcher.output();
+  EXPECT_EQ(launcher.count("missing"), 0u) << launcher.output();
+
+  CapturedProcess unknown({launcher_path(), file, "--only", "a,nope"});
+  EXPECT_EQ(unknown.wait_exit(), 2) << unknown.output();
+  EXPECT_TRUE(unknown.wait_for("--only nope: no such service")) << unknown.output();
+}
+
+TEST_F(LaunchTest, MissingProgramIsAnErrorBeforeAnythingStarts) {
+  Json missing = {{"name", "missing"}, {"command", {"/nonexistent/apo-missing"}}};
+  const auto file = write_launch_file(Json::array({helper("a", {}), missing}));
+  CapturedProcess launcher({launcher_path(), file});
+  EXPECT_EQ(launcher.wait_exit(), 2) << launcher.output();
+  EXPECT_EQ(launcher.lines(),
+            std::vector<std::string>{"apo launch: " + file +
+                                     ": services[1].command[0]: \"/nonexistent/apo-missing\" is "
+                                     "not an executable file"});
+  EXPECT_TRUE(read_pids(pids_file("a")).empty());
+}
+
+TEST_F(LaunchTest, MalformedFileExitsWithCode2) {
+  const auto file = dir_.write("bad.json", R"({"services": [{"name": "a", "command": ["x"],
+                                                            "restart": 1}]})");
+  CapturedProcess launcher({launcher_path(), file.string()});
+  EXPECT_EQ(launcher.wait_exit(), 2);
+  EXPECT_EQ(launcher.lines(), std::vector<std::string>{"apo launch: " + file.string() +
+                                                       ": services[0].restart: expected a "
+                                                       "string, got number"});
+}
+
+TEST_F(LaunchTest, UsageErrors) {
+  CapturedProcess none({launcher_path()});
+  EXPECT_EQ(none.wait_exit(), 2);
+  EXPECT_TRUE(none.wait_for("no launch file given"));
+  CapturedProcess bad_option({launcher_path(), "x.json", "--frobnicate"});
+  EXPECT_EQ(bad_option.wait_exit(), 2);
+  EXPECT_TRUE(bad_option.wait_for("unknown option --frobnicate"));
+  CapturedProcess help({launcher_path(), "--help"});
+  EXPECT_EQ(help.wait_exit(), 0);
+  EXPECT_TRUE(help.wait_for("usage: apo launch FILE"));
+}
+
+TEST_F(LaunchTest, ShippedLaunchFilesParse) {
+  const std::filesystem::path dir = std::filesystem::path(APO_SOURCE_DIR) / "deploy" / "launch";
+  size_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".json") {
+      continue;
+    }
+    ++files;
+    CapturedProcess print({launcher_path(), entry.path().string(), "--print"});
+    EXPECT_EQ(print.wait_exit(), 0) << entry.path() << "\n" << print.output();
+  }
+  EXPECT_GT(files, 0u);
+}
+
+}  // namespace
+}  // namespace apo::launch::testing

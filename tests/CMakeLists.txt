@@ -1,0 +1,14 @@
+# Cross-process system tests (real processes from build/bin, each test on its own DDS domain),
+# fault injection, and benchmarks (tests/bench, run by tests/bench/run, not by ctest).
+
+add_library(apo_test_support support/process.cpp)
+target_include_directories(apo_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(apo_test_support PRIVATE apo_warnings)
+
+if(BUILD_TESTING)
+  add_subdirectory(dds)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/systemd/CMakeLists.txt)
+    add_subdirectory(systemd)
+  endif()
+endif()
+add_subdirectory(bench)

@@ -19,15 +19,16 @@ apo_register_core(apo_common)
 if(BUILD_TESTING)
   apo_add_gtest(common_test
     SOURCES
-      
-      
+      test/deploy_data_test.cpp
+      test/model_library_test.cpp
       test/params_test.cpp
-      
-      
+      test/polyhedron_test.cpp
+      test/pose_test.cpp
       test/sd_notify_test.cpp
-      
-      
-    LIBS apo::common GTest::gmock)
+      test/workcell_test.cpp
+      test/world_model_test.cpp
+    LIBS apo::common GTest::gmock
+    LABELS common)
   # Fallback for running the binary by hand; ctest sets APO_SOURCE_DIR.
   target_compile_definitions(common_test PRIVATE APO_COMMON_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -10,6 +10,7 @@ configure_file(src/loopback_profile.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated
   @ONLY)
 
 add_library(apo_dds
+  src/conversions.cpp
   src/loop.cpp
   src/participant.cpp
   src/qos.cpp
@@ -25,6 +26,6 @@ target_link_libraries(apo_dds
 
 if(BUILD_TESTING)
   apo_add_gtest(dds_test
-    SOURCES test/participant_test.cpp test/loop_test.cpp
+    SOURCES test/participant_test.cpp test/loop_test.cpp test/conversions_test.cpp
     LIBS apo::dds)
 endif()

@@ -69,10 +69,12 @@ void validate_symmetries(const ObjectModel& model, double tol, std::vector<std::
           std::any_of(vertices.begin(), vertices.end(),
                       [&](const Eigen::Vector3d& w) { return (w - mapped).norm() <= tol; });
       if (!lands_on_vertex) {
-        problems.push_back("symmetries[" + std::to_string(i) + "] does not map the shape onto "
-                           "itself: vertex " + std::to_string(v) + " goes to (" +
-                           number(mapped.x()) + ", " + number(mapped.y()) + ", " +
-                           number(mapped.z()) + "), which is not a vertex");
+        problems.push_back("symmetries[" + std::to_string(i) +
+                           "] does not map the shape onto "
+                           "itself: vertex " +
+                           std::to_string(v) + " goes to (" + number(mapped.x()) + ", " +
+                           number(mapped.y()) + ", " + number(mapped.z()) +
+                           "), which is not a vertex");
         break;
       }
     }
@@ -93,7 +95,7 @@ void validate_symmetries(const ObjectModel& model, double tol, std::vector<std::
 
 void validate_grasps(const ObjectModel& model, double tol, std::vector<std::string>& problems) {
   std::set<std::string> ids;
-  Eigen::AlignedBox3d bounds = model.shape.bounds_O();
+  Eigen::AlignedBox3d bounds = model.shape.bounds();
   bounds.min().array() -= tol;
   bounds.max().array() += tol;
   for (std::size_t i = 0; i < model.grasps.size(); ++i) {
@@ -142,8 +144,8 @@ std::vector<std::string> ObjectModel::validate(double tolerance_m) const {
 }
 
 const Grasp* ObjectModel::find_grasp(std::string_view grasp_id) const {
-  const auto it = std::find_if(grasps.begin(), grasps.end(),
-                               [&](const Grasp& g) { return g.id == grasp_id; });
+  const auto it =
+      std::find_if(grasps.begin(), grasps.end(), [&](const Grasp& g) { return g.id == grasp_id; });
   return it == grasps.end() ? nullptr : &*it;
 }
 
@@ -162,9 +164,9 @@ ObjectModel object_model_from_json(const nlohmann::json& j, const std::string& s
     f.require("loop", face.loop);
     for (std::size_t k = 0; k < face.loop.size(); ++k) {
       if (face.loop[k] < 0 || face.loop[k] >= vertex_count) {
-        f.fail("loop[" + std::to_string(k) + "]",
-               "vertex index " + std::to_string(face.loop[k]) + " is out of range (" +
-                   std::to_string(vertex_count) + " vertices)");
+        f.fail("loop[" + std::to_string(k) + "]", "vertex index " + std::to_string(face.loop[k]) +
+                                                      " is out of range (" +
+                                                      std::to_string(vertex_count) + " vertices)");
       }
     }
     model.shape.faces.push_back(std::move(face));
@@ -235,9 +237,10 @@ nlohmann::json object_model_to_json(const ObjectModel& model) {
         {{"id", grasp.id}, {"pose", pose_to_json(grasp.X_OG)}, {"opening_m", grasp.opening_m}});
   }
   j["symmetries"] = nlohmann::json::array();
-  for (const Eigen::Matrix3d& S : model.symmetries) {
-    const Eigen::AngleAxisd axis_angle(S);
-    j["symmetries"].push_back({{"axis", point(axis_angle.axis())}, {"angle_rad", axis_angle.angle()}});
+  for (const Eigen::Matrix3d& symmetry : model.symmetries) {
+    const Eigen::AngleAxisd axis_angle(symmetry);
+    j["symmetries"].push_back(
+        {{"axis", point(axis_angle.axis())}, {"angle_rad", axis_angle.angle()}});
   }
   return j;
 }

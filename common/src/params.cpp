@@ -141,8 +141,7 @@ template <typename T>
 void convert_array(const Json& j, const Where& where, std::vector<T>& value,
                    std::string_view element) {
   if (!j.is_array()) {
-    where.fail("expected array of " + std::string(element) + ", got " +
-               std::string(j.type_name()));
+    where.fail("expected array of " + std::string(element) + ", got " + std::string(j.type_name()));
   }
   std::vector<T> result(j.size());
   for (std::size_t i = 0; i < j.size(); ++i) {
@@ -242,10 +241,10 @@ ParamReader ParamReader::child(const nlohmann::json& value, std::string prefix) 
 
 ParamReader ParamReader::object(std::string_view key) {
   // A missing object reads as {}, so its fields keep their defaults.
-  static const nlohmann::json kEmptyObject = nlohmann::json::object();
+  static const nlohmann::json empty_object = nlohmann::json::object();
   const nlohmann::json* j = lookup(key);
   if (j == nullptr) {
-    return child(kEmptyObject, path(key));
+    return child(empty_object, path(key));
   }
   if (!j->is_object()) {
     fail(key, "expected object, got " + describe(*j));
@@ -376,14 +375,22 @@ nlohmann::json parse_json(std::string_view text, const std::string& source) {
   try {
     return nlohmann::json::parse(text.begin(), text.end(), callback);
   } catch (const nlohmann::json::parse_error& e) {
-    // what() is "[json.exception.parse_error.101] parse error at line 3, column 5: ..."; drop the
-    // library's prefix and keep its position and reason.
-    std::string what = e.what();
-    const auto start = what.find("] ");
-    if (start != std::string::npos) {
-      what = what.substr(start + 2);
+    // nlohmann's own line/column is unreliable with a parser callback; derive them from the
+    // byte offset (1-based: the last character read) and keep the library's reason.
+    const std::size_t offset = std::min<std::size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
+    const std::string_view before = text.substr(0, offset);
+    const std::size_t line =
+        1 + static_cast<std::size_t>(std::count(before.begin(), before.end(), '\n'));
+    const std::size_t line_start = before.rfind('\n');
+    const std::size_t column =
+        offset - (line_start == std::string_view::npos ? 0 : line_start + 1) + 1;
+    std::string reason = e.what();
+    const auto position_end = reason.find(": ", reason.find("parse error"));
+    if (position_end != std::string::npos) {
+      reason = reason.substr(position_end + 2);
     }
-    throw ParamError(source + ": " + what);
+    throw ParamError(source + ": parse error at line " + std::to_string(line) + ", column " +
+                     std::to_string(column) + ": " + reason);
   }
 }
 

@@ -173,7 +173,8 @@ std::vector<std::string> Polyhedron::validate(double tolerance_m) const {
 
   // Structure: everything below indexes vertices through the loops.
   if (n < 4) {
-    problems.push_back("the polyhedron has " + std::to_string(n) + " vertices; a polyhedron needs at least 4");
+    problems.push_back("the polyhedron has " + std::to_string(n) +
+                       " vertices; a polyhedron needs at least 4");
   }
   if (faces.size() < 4) {
     problems.push_back("the polyhedron has " + std::to_string(faces.size()) +
@@ -198,8 +199,8 @@ std::vector<std::string> Polyhedron::validate(double tolerance_m) const {
     for (std::size_t k = 0; k < face.loop.size(); ++k) {
       const int i = face.loop[k];
       if (i < 0 || i >= n) {
-        problems.push_back(face_label(f) + ": loop[" + std::to_string(k) + "] = " +
-                           std::to_string(i) + " is out of range (" + std::to_string(n) +
+        problems.push_back(face_label(f) + ": loop[" + std::to_string(k) +
+                           "] = " + std::to_string(i) + " is out of range (" + std::to_string(n) +
                            " vertices)");
       } else if (!seen.insert(i).second) {
         problems.push_back(face_label(f) + ": vertex " + std::to_string(i) +
@@ -327,9 +328,8 @@ std::vector<std::string> Polyhedron::validate(double tolerance_m) const {
     const auto [a, b] = edge;
     if (users.size() > 1) {
       topology_ok = false;
-      const bool explained = std::any_of(users.begin(), users.end(), [&](int f) {
-        return reversed[f];
-      });
+      const bool explained =
+          std::any_of(users.begin(), users.end(), [&](int f) { return reversed[f]; });
       if (!explained) {
         problems.push_back("edge " + edge_name(a, b) + " is used in the same direction by " +
                            face_label(users[0]) + " and " + face_label(users[1]) +
@@ -341,23 +341,10 @@ std::vector<std::string> Polyhedron::validate(double tolerance_m) const {
     const auto opposite = directed.find({b, a});
     if (opposite == directed.end()) {
       topology_ok = false;
-      // An edge without partner on a reversed face is a symptom of that face, already named.
-      bool near_reversed = false;
-      for (int g = 0; g < static_cast<int>(faces.size()); ++g) {
-        if (!reversed[g]) {
-          continue;
-        }
-        const auto& loop = faces[g].loop;
-        for (std::size_t k = 0; k < loop.size(); ++k) {
-          const int c = loop[k];
-          const int d = loop[(k + 1) % loop.size()];
-          near_reversed |= (c == a && d == b) || (c == b && d == a);
-        }
-      }
-      if (!near_reversed) {
-        problems.push_back(face_label(f) + ": edge " + edge_name(a, b) +
-                           " has no opposite edge " + edge_name(b, a) +
-                           " in another face; the surface is open there");
+      // An unpaired edge of a reversed face is a symptom of that face, already named.
+      if (!reversed[f]) {
+        problems.push_back(face_label(f) + ": edge " + edge_name(a, b) + " has no opposite edge " +
+                           edge_name(b, a) + " in another face; the surface is open there");
       }
       continue;
     }
@@ -394,7 +381,7 @@ std::vector<std::string> Polyhedron::validate(double tolerance_m) const {
 
 double Polyhedron::volume() const {
   double six_volume = 0.0;
-  const Eigen::Vector3d& r = vertices_O.empty() ? Eigen::Vector3d::Zero() : vertices_O[0];
+  const Eigen::Vector3d r = vertices_O.empty() ? Eigen::Vector3d::Zero() : vertices_O[0];
   for (const Face& face : faces) {
     for (std::size_t i = 1; i + 1 < face.loop.size(); ++i) {
       const Eigen::Vector3d a = vertices_O[face.loop[0]] - r;
@@ -406,12 +393,12 @@ double Polyhedron::volume() const {
   return six_volume / 6.0;
 }
 
-Eigen::Vector3d Polyhedron::centroid_O() const {
+Eigen::Vector3d Polyhedron::centroid() const {
   // Signed tetrahedra (r, a, b, c) over a fan of each face; a non-convex face's fan has
   // negative triangles that cancel correctly.
   double six_volume = 0.0;
   Eigen::Vector3d moment = Eigen::Vector3d::Zero();
-  const Eigen::Vector3d r = vertices_O.empty() ? Eigen::Vector3d::Zero() : vertices_O[0];
+  Eigen::Vector3d r = vertices_O.empty() ? Eigen::Vector3d::Zero() : vertices_O[0];
   for (const Face& face : faces) {
     for (std::size_t i = 1; i + 1 < face.loop.size(); ++i) {
       const Eigen::Vector3d a = vertices_O[face.loop[0]] - r;
@@ -428,7 +415,7 @@ Eigen::Vector3d Polyhedron::centroid_O() const {
   return r + moment / six_volume;
 }
 
-Eigen::AlignedBox3d Polyhedron::bounds_O() const {
+Eigen::AlignedBox3d Polyhedron::bounds() const {
   Eigen::AlignedBox3d box;
   for (const Eigen::Vector3d& v : vertices_O) {
     box.extend(v);
@@ -436,7 +423,7 @@ Eigen::AlignedBox3d Polyhedron::bounds_O() const {
   return box;
 }
 
-Eigen::AlignedBox3d Polyhedron::bounds_W(const Pose& X_WO) const {
+Eigen::AlignedBox3d Polyhedron::bounds_in_world(const Pose& X_WO) const {
   Eigen::AlignedBox3d box;
   for (const Eigen::Vector3d& v : vertices_O) {
     box.extend(X_WO * v);
@@ -569,6 +556,14 @@ ConvexHull convex_hull(const std::vector<Eigen::Vector3d>& points, double tolera
   }
   center /= n;
 
+  // A point repeating an earlier one is never a corner (the earlier one is).
+  std::vector<bool> repeated(n, false);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < i && !repeated[i]; ++j) {
+      repeated[i] = (points[i] - points[j]).norm() <= tol;
+    }
+  }
+
   // Every supporting plane through three points is a facet plane; keep one per plane.
   std::vector<std::pair<Eigen::Vector3d, double>> planes;
   const auto on_known_plane = [&](const Eigen::Vector3d& normal, int i, int j, int k) {
@@ -612,7 +607,7 @@ ConvexHull convex_hull(const std::vector<Eigen::Vector3d>& points, double tolera
   for (const auto& [normal, offset] : planes) {
     std::vector<int> on_plane;
     for (int i = 0; i < n; ++i) {
-      if (std::abs(normal.dot(points[i]) - offset) <= tol) {
+      if (!repeated[i] && std::abs(normal.dot(points[i]) - offset) <= tol) {
         on_plane.push_back(i);
       }
     }
@@ -652,8 +647,8 @@ std::vector<std::string> validate_convex_parts(const Polyhedron& shape,
   double total_volume = 0.0;
   for (std::size_t k = 0; k < parts.size(); ++k) {
     const ConvexPart& part = parts[k];
-    const std::string label = "convex part '" + part.name + "' (convex_parts[" +
-                              std::to_string(k) + "])";
+    const std::string label =
+        "convex part '" + part.name + "' (convex_parts[" + std::to_string(k) + "])";
     const int n = static_cast<int>(part.vertices_O.size());
     if (n < 4) {
       problems.push_back(label + " has " + std::to_string(n) + " points; it needs at least 4");
@@ -671,8 +666,8 @@ std::vector<std::string> validate_convex_parts(const Polyhedron& shape,
     }
     const double diagonal = box.diagonal().norm();
     if (hull.volume_m3 <= tolerance_m * diagonal * diagonal) {
-      problems.push_back(label + " is flat: its convex hull has volume " +
-                         number(hull.volume_m3) + " m^3");
+      problems.push_back(label + " is flat: its convex hull has volume " + number(hull.volume_m3) +
+                         " m^3");
       continue;
     }
     total_volume += hull.volume_m3;

@@ -27,13 +27,14 @@ std::string number(double value) {
 Pose make_pose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
   const double norm = q.norm();
   if (!p.allFinite() || !q.coeffs().allFinite() || norm < std::numeric_limits<double>::min()) {
-    throw std::invalid_argument("make_pose: translation and quaternion must be finite, and the "
-                                "quaternion non-zero");
+    throw std::invalid_argument(
+        "make_pose: translation and quaternion must be finite, and the "
+        "quaternion non-zero");
   }
-  Pose X = Pose::Identity();
-  X.linear() = q.normalized().toRotationMatrix();
-  X.translation() = p;
-  return X;
+  Pose pose = Pose::Identity();
+  pose.linear() = q.normalized().toRotationMatrix();
+  pose.translation() = p;
+  return pose;
 }
 
 Pose make_pose_rpy(const Eigen::Vector3d& p, double roll_rad, double pitch_rad, double yaw_rad) {
@@ -41,10 +42,10 @@ Pose make_pose_rpy(const Eigen::Vector3d& p, double roll_rad, double pitch_rad, 
       !std::isfinite(yaw_rad)) {
     throw std::invalid_argument("make_pose_rpy: arguments must be finite");
   }
-  Pose X = Pose::Identity();
-  X.linear() = rotation_from_rpy(roll_rad, pitch_rad, yaw_rad);
-  X.translation() = p;
-  return X;
+  Pose pose = Pose::Identity();
+  pose.linear() = rotation_from_rpy(roll_rad, pitch_rad, yaw_rad);
+  pose.translation() = p;
+  return pose;
 }
 
 Eigen::Matrix3d rotation_from_rpy(double roll_rad, double pitch_rad, double yaw_rad) {
@@ -73,7 +74,8 @@ bool is_rotation(const Eigen::Matrix3d& R, double tolerance) {
   if (!R.allFinite()) {
     return false;
   }
-  const double orthonormal_error = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double orthonormal_error =
+      (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   return orthonormal_error <= tolerance && std::abs(R.determinant() - 1.0) <= tolerance;
 }
 
@@ -100,9 +102,9 @@ PoseError pose_error(const Pose& X_a, const Pose& X_b,
                      const std::vector<Eigen::Matrix3d>& symmetries) {
   PoseError best = pose_error(X_a, X_b);
   const Eigen::Matrix3d R_ab = X_a.linear().transpose() * X_b.linear();
-  for (const Eigen::Matrix3d& S : symmetries) {
+  for (const Eigen::Matrix3d& symmetry : symmetries) {
     // X_b * S has the same origin as X_b, so only the rotation part changes.
-    best.rotation_rad = std::min(best.rotation_rad, rotation_angle(R_ab * S));
+    best.rotation_rad = std::min(best.rotation_rad, rotation_angle(R_ab * symmetry));
   }
   return best;
 }
@@ -151,9 +153,9 @@ Pose read_pose(ParamReader& reader) {
 
 Pose pose_from_json(const nlohmann::json& j, const std::string& source) {
   ParamReader reader(j, source);
-  const Pose X = read_pose(reader);
+  Pose pose = read_pose(reader);
   reader.finish();
-  return X;
+  return pose;
 }
 
 }  // namespace apo

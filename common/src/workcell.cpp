@@ -159,8 +159,8 @@ std::vector<std::string> Workcell::validate(const ModelLibrary& models) const {
       }
       const ObjectModel* model = models.find(object.model_id);
       if (model == nullptr) {
-        problems.push_back(label + ": unknown model '" + object.model_id + "' (known: " +
-                           join(models.ids(), ", ") + ")");
+        problems.push_back(label + ": unknown model '" + object.model_id +
+                           "' (known: " + join(models.ids(), ", ") + ")");
       }
       if (!is_rigid(object.X_WO)) {
         problems.push_back(label + ": the pose is not a rigid transform");
@@ -190,7 +190,7 @@ std::vector<std::string> Workcell::validate(const ModelLibrary& models) const {
   std::vector<Eigen::AlignedBox3d> boxes(placed.size());
   for (std::size_t i = 0; i < placed.size(); ++i) {
     if (placed[i].model != nullptr) {
-      boxes[i] = placed[i].model->shape.bounds_W(placed[i].object->X_WO);
+      boxes[i] = placed[i].model->shape.bounds_in_world(placed[i].object->X_WO);
       if (boxes[i].max().z() >= transport_height_m) {
         problems.push_back(placed[i].label + ": its top (z = " + number(boxes[i].max().z()) +
                            " m) is not below transport_height_m (" + number(transport_height_m) +

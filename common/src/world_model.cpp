@@ -28,9 +28,7 @@ std::string join(const std::vector<std::string>& items) {
 
 }  // namespace
 
-std::string_view to_string(WorldPhase phase) {
-  return phase == WorldPhase::kPre ? "pre" : "post";
-}
+std::string_view to_string(WorldPhase phase) { return phase == WorldPhase::kPre ? "pre" : "post"; }
 
 std::optional<WorldPhase> parse_world_phase(std::string_view name) {
   if (name == "pre") {
@@ -69,8 +67,8 @@ std::vector<std::string> WorldModel::validate(const ModelLibrary& models) const 
       problems.push_back(label + ": duplicate instance id");
     }
     if (!models.contains(o.model_id)) {
-      problems.push_back(label + ": unknown model '" + o.model_id + "' (known: " +
-                         join(models.ids()) + ")");
+      problems.push_back(label + ": unknown model '" + o.model_id +
+                         "' (known: " + join(models.ids()) + ")");
     }
     if (!is_finite(o.X_WO)) {
       problems.push_back(label + ": the pose is not finite");
@@ -86,8 +84,7 @@ std::vector<std::string> WorldModel::validate(const ModelLibrary& models) const 
     }
   }
   if (manipulated_instance_id && find(*manipulated_instance_id) == nullptr) {
-    problems.push_back("manipulated: '" + *manipulated_instance_id +
-                       "' is not among the objects");
+    problems.push_back("manipulated: '" + *manipulated_instance_id + "' is not among the objects");
   }
   return problems;
 }

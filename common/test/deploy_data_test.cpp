@@ -19,12 +19,13 @@ using test::models_dir;
 using ::testing::IsEmpty;
 
 const ModelLibrary& library() {
-  static const ModelLibrary kLibrary = ModelLibrary::load_directory(models_dir());
-  return kLibrary;
+  static const ModelLibrary models = ModelLibrary::load_directory(models_dir());
+  return models;
 }
 
-void expect_bounds(const ObjectModel& model, const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
-  const Eigen::AlignedBox3d bounds = model.shape.bounds_O();
+void expect_bounds(const ObjectModel& model, const Eigen::Vector3d& min,
+                   const Eigen::Vector3d& max) {
+  const Eigen::AlignedBox3d bounds = model.shape.bounds();
   EXPECT_TRUE(bounds.min().isApprox(min, 1e-12)) << model.id << ": " << bounds.min().transpose();
   EXPECT_TRUE(bounds.max().isApprox(max, 1e-12)) << model.id << ": " << bounds.max().transpose();
 }
@@ -107,7 +108,7 @@ TEST(DeployModelsTest, StickFitsHole) {
   const ObjectModel& stick = library().get("stick");
   expect_bounds(stick, {-0.0098, -0.0098, -0.05}, {0.0098, 0.0098, 0.05});
   const double hole_width = 0.02;
-  const double clearance = hole_width - stick.shape.bounds_O().sizes().x();
+  const double clearance = hole_width - stick.shape.bounds().sizes().x();
   EXPECT_GT(clearance, 0.0);
   EXPECT_LE(clearance, 0.001);
   EXPECT_EQ(stick.symmetries.size(), 8U);
@@ -121,7 +122,7 @@ TEST(DeployModelsTest, TableTopsAreAtZeroWithNormalUp) {
     const Face& top = table.shape.faces[table.shape.find_face("top")];
     EXPECT_TRUE(top.normal_O.isApprox(Eigen::Vector3d::UnitZ())) << id;
     EXPECT_NEAR(top.offset_m, 0.0, 1e-15) << id;
-    EXPECT_NEAR(table.shape.bounds_O().max().z(), 0.0, 1e-15) << id;
+    EXPECT_NEAR(table.shape.bounds().max().z(), 0.0, 1e-15) << id;
     EXPECT_EQ(table.convex_parts.size(), 1U) << id;
   }
 }

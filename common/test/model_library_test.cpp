@@ -42,7 +42,8 @@ std::string parse_error(const json& model, const std::string& source) {
 // The shipped directory loads all five models.
 TEST(ModelLibraryTest, LoadsShippedDirectory) {
   const ModelLibrary library = ModelLibrary::load_directory(models_dir());
-  EXPECT_THAT(library.ids(), ElementsAre("block", "castle", "stick", "warehouse_table", "work_table"));
+  EXPECT_THAT(library.ids(),
+              ElementsAre("block", "castle", "stick", "warehouse_table", "work_table"));
   EXPECT_EQ(library.size(), 5U);
   EXPECT_TRUE(library.contains("castle"));
 }
@@ -65,7 +66,9 @@ TEST(ModelLibraryTest, FindReturnsNullForUnknown) {
 // Two files with the same id are rejected, naming both.
 TEST(ModelLibraryTest, RejectsDuplicateId) {
   const auto stick = models_dir() / "stick.json";
-  EXPECT_THAT(thrown_message<ParamError>([&] { ModelLibrary::load_files({stick, stick}); }),
+  EXPECT_THAT(thrown_message<ParamError>([&] {
+                ModelLibrary::load_files({stick, stick});
+              }),
               HasSubstr("model id 'stick' is already defined by " + stick.string()));
 }
 

@@ -245,13 +245,15 @@ TEST(ParamReaderTest, ConstructorRejectsNonObject) {
 
 // A syntax error is reported with its line and column.
 TEST(ParseJsonTest, ReportsPositionOfSyntaxError) {
-  EXPECT_THAT(thrown_message<ParamError>([] { parse_json("{\n  \"a\": 1,\n  \"b\" 2\n}", "x.json"); }),
-              HasSubstr("x.json: parse error at line 3, column 7"));
+  EXPECT_THAT(
+      thrown_message<ParamError>([] { parse_json("{\n  \"a\": 1,\n  \"b\" 2\n}", "x.json"); }),
+      HasSubstr("x.json: parse error at line 3, column 7"));
 }
 
 // Duplicate keys in one object are rejected.
 TEST(ParseJsonTest, RejectsDuplicateKeys) {
-  EXPECT_EQ(thrown_message<ParamError>([] { parse_json(R"({"a": 1, "b": {"a": 2}, "a": 3})", "x.json"); }),
+  EXPECT_EQ(thrown_message<ParamError>(
+                [] { parse_json(R"({"a": 1, "b": {"a": 2}, "a": 3})", "x.json"); }),
             "x.json: duplicate key \"a\"");
 }
 
@@ -271,7 +273,7 @@ TEST(LoadJsonFileTest, LoadsValidFile) {
 // A truncated file names the file, the position and the reason.
 TEST(LoadJsonFileTest, ReportsTruncatedFile) {
   const test::TempDir dir;
-  const auto file = dir.write("cut.json", "{\"threshold\": 2.0,\n \"settle");
+  const auto file = dir.write("cut.json", "{\"threshold\": 2.0,\n \"settle_time_s\": ");
   const std::string message = thrown_message<ParamError>([&] { load_json_file(file); });
   EXPECT_THAT(message, HasSubstr(file.string() + ": parse error at line 2"));
   EXPECT_THAT(message, HasSubstr("end of input"));

@@ -59,16 +59,16 @@ TEST(PolyhedronTest, NonConvexPrismIsValid) { EXPECT_THAT(l_prism().validate(), 
 TEST(PolyhedronTest, BoxVolumeCentroidAndBounds) {
   const Polyhedron box = make_box({-1, 0, 2}, {1, 3, 6});
   EXPECT_NEAR(box.volume(), 2.0 * 3.0 * 4.0, 1e-12);
-  EXPECT_TRUE(box.centroid_O().isApprox(Eigen::Vector3d(0, 1.5, 4), 1e-12));
-  EXPECT_EQ(box.bounds_O().min(), Eigen::Vector3d(-1, 0, 2));
-  EXPECT_EQ(box.bounds_O().max(), Eigen::Vector3d(1, 3, 6));
+  EXPECT_TRUE(box.centroid().isApprox(Eigen::Vector3d(0, 1.5, 4), 1e-12));
+  EXPECT_EQ(box.bounds().min(), Eigen::Vector3d(-1, 0, 2));
+  EXPECT_EQ(box.bounds().max(), Eigen::Vector3d(1, 3, 6));
 }
 
 // Volume and centroid of a non-convex prism.
 TEST(PolyhedronTest, NonConvexVolumeAndCentroid) {
   const Polyhedron shape = l_prism();
   EXPECT_NEAR(shape.volume(), 3.0, 1e-12);
-  EXPECT_TRUE(shape.centroid_O().isApprox(Eigen::Vector3d(5.0 / 6.0, 0.5, 5.0 / 6.0), 1e-12));
+  EXPECT_TRUE(shape.centroid().isApprox(Eigen::Vector3d(5.0 / 6.0, 0.5, 5.0 / 6.0), 1e-12));
   EXPECT_NEAR(shape.face_area(shape.find_face("front")), 3.0, 1e-12);
 }
 
@@ -123,7 +123,7 @@ TEST(PolyhedronTest, NonPlanarFaceIsNamedWithDistance) {
   box.update_face_planes();
   const std::vector<std::string> problems = box.validate();
   EXPECT_THAT(problems, Contains(AllOf(HasSubstr("face '+x' (faces[1]) is not planar"),
-                                       HasSubstr("0.0005 m from the face's plane"))));
+                                       HasSubstr("is 0.00025 m from the face's plane"))));
   EXPECT_THAT(problems, Not(Contains(HasSubstr("face 'top'"))));
 }
 
@@ -204,8 +204,8 @@ TEST(PolyhedronTest, EdgesOfOpenSurfaceHaveMissingFace) {
   Polyhedron box = unit_cube();
   box.faces.pop_back();
   const std::vector<Edge> edges = box.edges();
-  EXPECT_EQ(std::count_if(edges.begin(), edges.end(), [](const Edge& e) { return e.faces[1] == -1; }),
-            4);
+  EXPECT_EQ(
+      std::count_if(edges.begin(), edges.end(), [](const Edge& e) { return e.faces[1] == -1; }), 4);
 }
 
 // A face placed in the world has transformed vertices, normal and a consistent offset.
@@ -228,7 +228,7 @@ TEST(PolyhedronTest, FaceInWorld) {
 TEST(PolyhedronTest, BoundsInWorld) {
   const Polyhedron box = make_box({-1, -2, -3}, {1, 2, 3});
   const Eigen::AlignedBox3d bounds =
-      box.bounds_W(make_pose_rpy({10, 0, 0}, 0, 0, std::numbers::pi / 2));
+      box.bounds_in_world(make_pose_rpy({10, 0, 0}, 0, 0, std::numbers::pi / 2));
   EXPECT_TRUE(bounds.min().isApprox(Eigen::Vector3d(8, -1, -3)));
   EXPECT_TRUE(bounds.max().isApprox(Eigen::Vector3d(12, 1, 3)));
 }
@@ -307,8 +307,9 @@ TEST(ConvexPartsTest, AcceptsExactDecomposition) {
 TEST(ConvexPartsTest, RejectsNonConvexPart) {
   const Polyhedron shape = l_prism();
   const std::vector<ConvexPart> parts{{"whole", shape.vertices_O}};
-  EXPECT_THAT(validate_convex_parts(shape, parts),
-              Contains(HasSubstr("convex part 'whole' (convex_parts[0]): point 3 is not a corner")));
+  EXPECT_THAT(
+      validate_convex_parts(shape, parts),
+      Contains(HasSubstr("convex part 'whole' (convex_parts[0]): point 3 is not a corner")));
 }
 
 // A part reaching into the notch lies outside the shape.
@@ -322,7 +323,8 @@ TEST(ConvexPartsTest, RejectsPartOutsideShape) {
 // Parts that leave a gap do not add up to the shape's volume.
 TEST(ConvexPartsTest, RejectsGap) {
   const std::vector<ConvexPart> parts{make_box_part("foot", {0, 0, 0}, {2, 1, 1})};
-  EXPECT_THAT(validate_convex_parts(l_prism(), parts), Contains(HasSubstr("overlap or leave gaps")));
+  EXPECT_THAT(validate_convex_parts(l_prism(), parts),
+              Contains(HasSubstr("overlap or leave gaps")));
 }
 
 // A flat part is rejected.

@@ -29,9 +29,9 @@ Pose random_pose(std::mt19937& rng) {
 
 // make_pose normalizes the quaternion it is given.
 TEST(PoseTest, MakePoseNormalizesQuaternion) {
-  const Pose X = make_pose({1, 2, 3}, Eigen::Quaterniond(2, 0, 0, 0));
-  EXPECT_TRUE(X.linear().isIdentity(1e-15));
-  EXPECT_EQ(X.translation(), Eigen::Vector3d(1, 2, 3));
+  const Pose X_WA = make_pose({1, 2, 3}, Eigen::Quaterniond(2, 0, 0, 0));
+  EXPECT_TRUE(X_WA.linear().isIdentity(1e-15));
+  EXPECT_EQ(X_WA.translation(), Eigen::Vector3d(1, 2, 3));
 }
 
 // make_pose rejects a zero quaternion.
@@ -41,8 +41,8 @@ TEST(PoseTest, MakePoseRejectsZeroQuaternion) {
 
 // Yaw rotates about z: x maps to y.
 TEST(PoseTest, RpyYawRotatesAboutZ) {
-  const Eigen::Matrix3d R = rotation_from_rpy(0, 0, kPi / 2);
-  EXPECT_TRUE((R * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-15));
+  const Eigen::Matrix3d R_AB = rotation_from_rpy(0, 0, kPi / 2);
+  EXPECT_TRUE((R_AB * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-15));
 }
 
 // rpy_from_rotation inverts rotation_from_rpy away from gimbal lock.
@@ -60,15 +60,15 @@ TEST(PoseTest, RpyRoundTrip) {
 // is_rigid accepts rotations and rejects scaled, reflected and non-finite transforms.
 TEST(PoseTest, IsRigidRejectsNonRigidTransforms) {
   std::mt19937 rng(1);
-  const Pose X = random_pose(rng);
-  EXPECT_TRUE(is_rigid(X));
-  Pose scaled = X;
+  const Pose X_WA = random_pose(rng);
+  EXPECT_TRUE(is_rigid(X_WA));
+  Pose scaled = X_WA;
   scaled.linear() *= 1.01;
   EXPECT_FALSE(is_rigid(scaled));
-  Pose reflected = X;
+  Pose reflected = X_WA;
   reflected.linear().col(0) *= -1.0;
   EXPECT_FALSE(is_rigid(reflected));
-  Pose broken = X;
+  Pose broken = X_WA;
   broken.translation().x() = std::nan("");
   EXPECT_FALSE(is_finite(broken));
   EXPECT_FALSE(is_rigid(broken));
@@ -87,6 +87,7 @@ TEST(PoseTest, PoseErrorMeasuresTranslationAndAngle) {
 // while the translation error stays.
 TEST(PoseTest, SymmetricPoseErrorIgnoresSymmetryRotation) {
   std::vector<Eigen::Matrix3d> symmetries;
+  symmetries.reserve(4);
   for (int k = 0; k < 4; ++k) {
     symmetries.push_back(rotation_from_rpy(0, 0, k * kPi / 2));
   }
@@ -104,28 +105,29 @@ TEST(PoseTest, SymmetricPoseErrorIgnoresSymmetryRotation) {
 TEST(PoseJsonTest, RoundTrip) {
   std::mt19937 rng(42);
   for (int i = 0; i < 50; ++i) {
-    const Pose X = random_pose(rng);
-    const Pose back = pose_from_json(pose_to_json(X));
-    EXPECT_TRUE(back.isApprox(X, 1e-14));
+    const Pose X_WA = random_pose(rng);
+    const Pose back = pose_from_json(pose_to_json(X_WA));
+    EXPECT_TRUE(back.isApprox(X_WA, 1e-14));
   }
 }
 
 // pose_to_json writes the quaternion with w >= 0.
 TEST(PoseJsonTest, WritesCanonicalQuaternion) {
-  const Pose X = make_pose({0, 0, 0}, Eigen::Quaterniond(-0.5, 0.5, 0.5, 0.5));
-  EXPECT_GE(pose_to_json(X)["orientation"][0].get<double>(), 0.0);
+  const Pose X_WA = make_pose({0, 0, 0}, Eigen::Quaterniond(-0.5, 0.5, 0.5, 0.5));
+  EXPECT_GE(pose_to_json(X_WA)["orientation"][0].get<double>(), 0.0);
 }
 
 // "rpy_rad" may stand in for "orientation".
 TEST(PoseJsonTest, AcceptsRpy) {
-  const Pose X = pose_from_json(json{{"position", {1, 2, 3}}, {"rpy_rad", {0, 0, kPi / 2}}});
-  EXPECT_TRUE(X.isApprox(make_pose_rpy({1, 2, 3}, 0, 0, kPi / 2), 1e-15));
+  const Pose X_WA = pose_from_json(json{{"position", {1, 2, 3}}, {"rpy_rad", {0, 0, kPi / 2}}});
+  EXPECT_TRUE(X_WA.isApprox(make_pose_rpy({1, 2, 3}, 0, 0, kPi / 2), 1e-15));
 }
 
 // A quaternion within 1e-6 of unit norm is normalized.
 TEST(PoseJsonTest, NormalizesNearUnitQuaternion) {
-  const Pose X = pose_from_json(json{{"position", {0, 0, 0}}, {"orientation", {1.0000005, 0, 0, 0}}});
-  EXPECT_TRUE(is_rigid(X, 1e-15));
+  const Pose X_WA =
+      pose_from_json(json{{"position", {0, 0, 0}}, {"orientation", {1.0000005, 0, 0, 0}}});
+  EXPECT_TRUE(is_rigid(X_WA, 1e-15));
 }
 
 // A quaternion far from unit norm is an error naming the key.
@@ -156,30 +158,33 @@ TEST(PoseJsonTest, RejectsWrongPositionLength) {
 // Non-finite numbers are rejected, naming the element.
 TEST(PoseJsonTest, RejectsNonFiniteNumbers) {
   EXPECT_THAT(thrown_message<ParamError>([] {
-                pose_from_json(json{{"position", {0, std::nan(""), 0}}, {"orientation", {1, 0, 0, 0}}},
-                               "p");
+                pose_from_json(
+                    json{{"position", {0, std::nan(""), 0}}, {"orientation", {1, 0, 0, 0}}}, "p");
               }),
               HasSubstr("p: key \"position[1]\": expected a finite number"));
 }
 
 // Giving both orientation forms (or neither) is an error.
 TEST(PoseJsonTest, RequiresExactlyOneOrientationForm) {
+  EXPECT_THAT(
+      thrown_message<ParamError>([] {
+        pose_from_json(
+            json{{"position", {0, 0, 0}}, {"orientation", {1, 0, 0, 0}}, {"rpy_rad", {0, 0, 0}}},
+            "p");
+      }),
+      HasSubstr("exactly one of \"orientation\""));
   EXPECT_THAT(thrown_message<ParamError>([] {
-                pose_from_json(json{{"position", {0, 0, 0}},
-                                    {"orientation", {1, 0, 0, 0}},
-                                    {"rpy_rad", {0, 0, 0}}},
-                               "p");
+                pose_from_json(json{{"position", {0, 0, 0}}}, "p");
               }),
-              HasSubstr("exactly one of \"orientation\""));
-  EXPECT_THAT(thrown_message<ParamError>([] { pose_from_json(json{{"position", {0, 0, 0}}}, "p"); }),
               HasSubstr("exactly one of \"orientation\""));
 }
 
 // Unknown keys in a pose are errors.
 TEST(PoseJsonTest, RejectsUnknownKey) {
   EXPECT_THAT(thrown_message<ParamError>([] {
-                pose_from_json(json{{"position", {0, 0, 0}}, {"orientation", {1, 0, 0, 0}}, {"scale", 2}},
-                               "p");
+                pose_from_json(
+                    json{{"position", {0, 0, 0}}, {"orientation", {1, 0, 0, 0}}, {"scale", 2}},
+                    "p");
               }),
               HasSubstr("unknown key \"scale\""));
 }

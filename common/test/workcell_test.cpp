@@ -18,8 +18,8 @@ using ::testing::HasSubstr;
 using ::testing::IsEmpty;
 
 const ModelLibrary& library() {
-  static const ModelLibrary kLibrary = ModelLibrary::load_directory(test::models_dir());
-  return kLibrary;
+  static const ModelLibrary models = ModelLibrary::load_directory(test::models_dir());
+  return models;
 }
 
 json paper_json() {
@@ -53,10 +53,12 @@ TEST(WorkcellTest, PaperStartObjectsRestOnWarehouseTable) {
   const Workcell cell = Workcell::load(test::paper_workcell(), library());
   const PlacedObject* warehouse = cell.find(cell.warehouse_instance_id);
   ASSERT_NE(warehouse, nullptr);
-  const double top = library().get(warehouse->model_id).shape.bounds_W(warehouse->X_WO).max().z();
+  const double top =
+      library().get(warehouse->model_id).shape.bounds_in_world(warehouse->X_WO).max().z();
   for (const PlacedObject& object : cell.start_objects) {
     EXPECT_EQ(object.rests_on, "warehouse-table");
-    const Eigen::AlignedBox3d box = library().get(object.model_id).shape.bounds_W(object.X_WO);
+    const Eigen::AlignedBox3d box =
+        library().get(object.model_id).shape.bounds_in_world(object.X_WO);
     EXPECT_NEAR(box.min().z(), top, 1e-12) << object.instance_id;
   }
 }
@@ -72,7 +74,8 @@ TEST(WorkcellTest, PaperSensorLooksDownAtWorkTable) {
   EXPECT_NEAR(center->x(), 319.5, 1e-9);
   EXPECT_NEAR(center->y(), 239.5, 1e-9);
   for (const PlacedObject& object : cell.start_objects) {
-    const Eigen::AlignedBox3d box = library().get(object.model_id).shape.bounds_W(object.X_WO);
+    const Eigen::AlignedBox3d box =
+        library().get(object.model_id).shape.bounds_in_world(object.X_WO);
     for (int corner = 0; corner < 8; ++corner) {
       const auto kind = static_cast<Eigen::AlignedBox3d::CornerType>(corner);
       EXPECT_FALSE(project_to_image(sensor, box.corner(kind)).has_value()) << object.instance_id;
@@ -173,8 +176,9 @@ TEST(WorkcellTest, RejectsBadIntrinsics) {
 TEST(WorkcellTest, WrongTypeNamesPath) {
   json j = paper_json();
   j["range_sensor"]["intrinsics"]["width"] = 640.5;
-  EXPECT_EQ(load_error(j),
-            "paper.json: key \"range_sensor.intrinsics.width\": expected integer, got number 640.5");
+  EXPECT_EQ(
+      load_error(j),
+      "paper.json: key \"range_sensor.intrinsics.width\": expected integer, got number 640.5");
 }
 
 // A gripper too small for every grasp of a start object is rejected.

@@ -19,8 +19,8 @@ using ::testing::HasSubstr;
 using ::testing::IsEmpty;
 
 const ModelLibrary& library() {
-  static const ModelLibrary kLibrary = ModelLibrary::load_directory(test::models_dir());
-  return kLibrary;
+  static const ModelLibrary models = ModelLibrary::load_directory(test::models_dir());
+  return models;
 }
 
 WorldModel sample_world() {
@@ -108,7 +108,9 @@ TEST(WorldModelTest, FindsInstances) {
 }
 
 // A valid world model has no problems.
-TEST(WorldModelTest, ValidWorldPasses) { EXPECT_THAT(sample_world().validate(library()), IsEmpty()); }
+TEST(WorldModelTest, ValidWorldPasses) {
+  EXPECT_THAT(sample_world().validate(library()), IsEmpty());
+}
 
 // An unknown model is reported.
 TEST(WorldModelTest, RejectsUnknownModel) {
@@ -136,7 +138,8 @@ TEST(WorldModelTest, RejectsNanPose) {
 TEST(WorldModelTest, RejectsUnknownManipulated) {
   WorldModel world = sample_world();
   world.manipulated_instance_id = "block-1";
-  EXPECT_THAT(world.validate(library()), Contains("manipulated: 'block-1' is not among the objects"));
+  EXPECT_THAT(world.validate(library()),
+              Contains("manipulated: 'block-1' is not among the objects"));
   EXPECT_EQ(world.manipulated(), nullptr);
 }
 

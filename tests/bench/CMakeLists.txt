@@ -5,3 +5,7 @@
 add_executable(relation_bench relation_bench.cpp)
 target_link_libraries(relation_bench PRIVATE apo::relation_classifier_core benchmark::benchmark
   apo_warnings)
+
+# dds_bench: wrapper vs raw Fast DDS latency (64 B, 1.2 MB); 1.2 MB range images at 30 Hz.
+add_executable(dds_bench dds_bench.cpp)
+target_link_libraries(dds_bench PRIVATE apo::dds apo_warnings)

@@ -22,7 +22,7 @@ TEST(LoopTest, DispatchesSamplesOnTheLoopThread) {
   std::vector<std::uint64_t> seen;
   const auto loop_thread = std::this_thread::get_id();
   bool on_loop_thread = true;
-  loop.on(r, [&](msg::SegmentEvent&& e) {
+  loop.on(r, [&](msg::SegmentEvent& e) {
     on_loop_thread = on_loop_thread && std::this_thread::get_id() == loop_thread;
     seen.push_back(e.segment_id());
   });

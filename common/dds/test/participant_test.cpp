@@ -58,14 +58,6 @@ TEST(WriterReaderTest, ValidSampleArrivesAndIsCounted) {
   EXPECT_EQ(p.health().snapshot().published, 1u);
 }
 
-TEST(WriterReaderTest, WriterRefusesInvalidSample) {
-  Participant p("participant_test", DdsOptions{.domain_id = testing::test_domain()});
-  Writer<msg::WorldModel> w(p, kWorldModel);
-  msg::WorldModel m = sample<msg::WorldModel>();
-  m.objects()[0].X_WO().position().x(std::nan(""));
-  EXPECT_THROW(w.write(m), std::invalid_argument);
-}
-
 TEST(WriterReaderTest, ReaderDropsAndCountsInvalidSample) {
   Participant p("participant_test", DdsOptions{.domain_id = testing::test_domain()});
   Writer<msg::WorldModel> w(p, kWorldModel);
@@ -73,7 +65,7 @@ TEST(WriterReaderTest, ReaderDropsAndCountsInvalidSample) {
   ASSERT_TRUE(w.wait_for_readers(1, 5s));
   msg::WorldModel bad = sample<msg::WorldModel>();
   bad.segment_id(3);  // disagrees with header.segment_id
-  w.write_unchecked(bad);
+  w.write(bad);  // writers do not validate; the reader must catch it
   msg::WorldModel good = sample<msg::WorldModel>();
   good.segment_id(4);
   good.header().segment_id(4);

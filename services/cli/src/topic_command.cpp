@@ -180,7 +180,7 @@ int echo(const Args& args, const std::string& name) {
     dds::Reader<T> reader(participant, topic);
     dds::Loop loop(&participant.health());
     std::size_t count = 0;
-    loop.on(reader, [&](T&& m) {
+    loop.on(reader, [&](T& m) {
       const nlohmann::json j = msg::to_json(m);
       std::cout << (full ? j : msg::abbreviate(j, 32, 256)).dump() << std::endl;
       if (max_count != 0 && ++count >= max_count) {
@@ -214,7 +214,7 @@ int hz(const Args& args, const std::string& name) {
     dds::Loop loop(&participant.health());
     std::deque<Clock::time_point> arrivals;
     std::size_t printed = 0;
-    loop.on(reader, [&](T&&) {
+    loop.on(reader, [&](T&) {
       arrivals.push_back(Clock::now());
       if (arrivals.size() > window + 1) {
         arrivals.pop_front();

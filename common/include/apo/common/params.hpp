@@ -26,12 +26,11 @@ class ParamError : public std::runtime_error {
 /// `int` and `std::uint64_t` accept only integral values in range; `Eigen::Vector3d` is an array
 /// of exactly three numbers.
 template <typename T>
-concept ParamValue =
-    std::same_as<T, bool> || std::same_as<T, int> || std::same_as<T, std::uint64_t> ||
-    std::same_as<T, float> || std::same_as<T, double> || std::same_as<T, std::string> ||
-    std::same_as<T, std::vector<double>> || std::same_as<T, std::vector<int>> ||
-    std::same_as<T, std::vector<std::string>> || std::same_as<T, Eigen::Vector3d> ||
-    std::same_as<T, std::vector<Eigen::Vector3d>>;
+concept ParamValue = std::same_as<T, bool> || std::same_as<T, int> ||
+    std::same_as<T, std::uint64_t> || std::same_as<T, float> || std::same_as<T, double> ||
+    std::same_as<T, std::string> || std::same_as<T, std::vector<double>> ||
+    std::same_as<T, std::vector<int>> || std::same_as<T, std::vector<std::string>> ||
+    std::same_as<T, Eigen::Vector3d> || std::same_as<T, std::vector<Eigen::Vector3d>>;
 
 /// Reads one JSON object into the fields of a plain struct: the one way services parse their
 /// configuration and the loaders parse data files.

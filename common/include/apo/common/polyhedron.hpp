@@ -94,13 +94,13 @@ struct Polyhedron {
   double volume() const;
 
   /// Centre of the enclosed volume (uniform density), in O.
-  Eigen::Vector3d centroid_O() const;
+  Eigen::Vector3d centroid() const;
 
   /// Axis-aligned bounds of the vertices in O.
-  Eigen::AlignedBox3d bounds_O() const;
+  Eigen::AlignedBox3d bounds() const;
 
   /// Axis-aligned bounds of the vertices placed at X_WO, in W.
-  Eigen::AlignedBox3d bounds_W(const Pose& X_WO) const;
+  Eigen::AlignedBox3d bounds_in_world(const Pose& X_WO) const;
 
   /// The unique undirected edges, sorted by vertex indices.
   std::vector<Edge> edges() const;

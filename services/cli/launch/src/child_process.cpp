@@ -2,13 +2,14 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <array>
 #include <cerrno>
 #include <cstring>
+
+#include <sys/prctl.h>
+#include <sys/stat.h>
 
 namespace apo::launch {
 namespace {
@@ -37,8 +38,8 @@ char* format_decimal(long value, char* out) {
 }
 
 [[noreturn]] void exec_child(const SpawnRequest& request, char* const* argv, char* const* envp,
-                             char* watchdog_pid_digits, pid_t parent, int stdin_fd,
-                             int stdout_fd, int stderr_fd) {
+                             char* watchdog_pid_digits, pid_t parent, int stdin_fd, int stdout_fd,
+                             int stderr_fd) {
   // Only async-signal-safe calls from here on.
   ::prctl(PR_SET_PDEATHSIG, SIGTERM);
   if (::getppid() != parent) {

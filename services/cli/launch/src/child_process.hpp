@@ -1,10 +1,10 @@
 #pragma once
 
-#include <sys/types.h>
-
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <sys/types.h>
 
 #include "posix.hpp"
 
@@ -12,10 +12,10 @@ namespace apo::launch {
 
 // What to run in a child process.
 struct SpawnRequest {
-  std::string executable;            // absolute or relative path, not looked up in PATH
-  std::vector<std::string> argv;     // argv[0] included
+  std::string executable;                // absolute or relative path, not looked up in PATH
+  std::vector<std::string> argv;         // argv[0] included
   std::vector<std::string> environment;  // "NAME=value"
-  bool set_watchdog_pid = false;     // add WATCHDOG_PID=<the child's pid>
+  bool set_watchdog_pid = false;         // add WATCHDOG_PID=<the child's pid>
 };
 
 // A started child: its pid (also its process group id) and the read ends of its output pipes.

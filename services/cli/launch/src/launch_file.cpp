@@ -121,8 +121,8 @@ class Reader {
   }
 
   int count(const Json& value, const std::string& key) const {
-    const bool ok = value.is_number_unsigned() ||
-                    (value.is_number_integer() && value.get<long long>() >= 0);
+    const bool ok =
+        value.is_number_unsigned() || (value.is_number_integer() && value.get<long long>() >= 0);
     expect_type(value, key, ok, "a non-negative integer");
     if (value.get<unsigned long long>() > 1'000'000) {
       fail(key, "too large: " + value.dump());
@@ -165,10 +165,10 @@ class Reader {
 
 ServiceSpec parse_service(const Reader& reader, const Json& value, const std::string& key,
                           Environment environment, const Assignments& file_assignments) {
-  reader.object(value, key,
-                {"name", "command", "environment", "type", "restart", "max_restarts",
-                 "restart_backoff_s", "restart_reset_s", "ready_timeout_s", "watchdog_s",
-                 "stop_signal", "stop_timeout_s"});
+  reader.object(
+      value, key,
+      {"name", "command", "environment", "type", "restart", "max_restarts", "restart_backoff_s",
+       "restart_reset_s", "ready_timeout_s", "watchdog_s", "stop_signal", "stop_timeout_s"});
   ServiceSpec spec;
   spec.key = key;
   if (!value.contains("name")) {
@@ -238,15 +238,17 @@ ServiceSpec parse_service(const Reader& reader, const Json& value, const std::st
     spec.restart_backoff_initial_s = reader.seconds(backoff[0], backoff_key + "[0]", true);
     spec.restart_backoff_max_s = reader.seconds(backoff[1], backoff_key + "[1]", true);
     if (spec.restart_backoff_max_s < spec.restart_backoff_initial_s) {
-      reader.fail(backoff_key, "max " + backoff[1].dump() + " is below initial " +
-                                   backoff[0].dump());
+      reader.fail(backoff_key,
+                  "max " + backoff[1].dump() + " is below initial " + backoff[0].dump());
     }
   }
   if (value.contains("restart_reset_s")) {
-    spec.restart_reset_s = reader.seconds(value["restart_reset_s"], key + ".restart_reset_s", false);
+    spec.restart_reset_s =
+        reader.seconds(value["restart_reset_s"], key + ".restart_reset_s", false);
   }
   if (value.contains("ready_timeout_s")) {
-    spec.ready_timeout_s = reader.seconds(value["ready_timeout_s"], key + ".ready_timeout_s", false);
+    spec.ready_timeout_s =
+        reader.seconds(value["ready_timeout_s"], key + ".ready_timeout_s", false);
   }
   if (value.contains("watchdog_s")) {
     spec.watchdog_s = reader.seconds(value["watchdog_s"], key + ".watchdog_s", true);
@@ -348,8 +350,8 @@ LaunchFile parse_launch_file(std::string_view text, const std::filesystem::path&
   } catch (const Json::parse_error& e) {
     // nlohmann prefixes "[json.exception.parse_error.101] "; the position and reason follow.
     std::string what = e.what();
-    if (const size_t bracket = what.find("] "); what.starts_with("[json.") &&
-                                                bracket != std::string::npos) {
+    if (const size_t bracket = what.find("] ");
+        what.starts_with("[json.") && bracket != std::string::npos) {
       what = what.substr(bracket + 2);
     }
     throw LaunchFileError(path.string() + ": invalid JSON: " + what);
@@ -383,8 +385,8 @@ LaunchFile parse_launch_file(std::string_view text, const std::filesystem::path&
     const std::string key = "services[" + std::to_string(i) + "]";
     ServiceSpec spec = parse_service(reader, services[i], key, expansion, file_assignments);
     if (const auto [it, inserted] = keys_by_name.emplace(spec.name, key); !inserted) {
-      reader.fail(key + ".name",
-                  "duplicate service name " + json_quoted(spec.name) + " (also " + it->second + ")");
+      reader.fail(key + ".name", "duplicate service name " + json_quoted(spec.name) + " (also " +
+                                     it->second + ")");
     }
     file.services.push_back(std::move(spec));
   }

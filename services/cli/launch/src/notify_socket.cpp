@@ -1,12 +1,13 @@
 #include "notify_socket.hpp"
 
 #include <stddef.h>
-#include <sys/socket.h>
-#include <sys/un.h>
 
 #include <cerrno>
 #include <cstring>
 #include <system_error>
+
+#include <sys/socket.h>
+#include <sys/un.h>
 
 namespace apo::launch {
 

@@ -18,6 +18,8 @@ void write_all(int fd, std::string_view data) {
   }
 }
 
-void throw_errno(const char* what) { throw std::system_error(errno, std::generic_category(), what); }
+void throw_errno(const char* what) {
+  throw std::system_error(errno, std::generic_category(), what);
+}
 
 }  // namespace apo::launch

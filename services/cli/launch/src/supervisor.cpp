@@ -2,10 +2,6 @@
 
 #include <poll.h>
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/signalfd.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -21,6 +17,11 @@
 #include <string>
 #include <system_error>
 #include <vector>
+
+#include <sys/prctl.h>
+#include <sys/signalfd.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 
 #include "apo/common/sd_notify.hpp"
 #include "child_process.hpp"
@@ -166,8 +167,8 @@ struct Service {
   Stream err;
   std::unique_ptr<NotifySocket> notify;
   int spawns = 0;
-  int restarts = 0;  // consecutive
-  bool up = false;   // this instance reported READY=1 (or is simple)
+  int restarts = 0;     // consecutive
+  bool up = false;      // this instance reported READY=1 (or is simple)
   bool was_up = false;  // some instance was up: counts for the launcher's own READY=1
   TimePoint up_at{};
   StopReason stop_reason = StopReason::kNone;
@@ -233,11 +234,9 @@ class Supervisor {
     std::vector<std::pair<Source, Service*>> sources;
     fds.push_back({signals_.fd(), POLLIN, 0});
     sources.emplace_back(Source::kSignal, nullptr);
+    // Per child: output before notifications, so what it printed before READY=1 is shown first
+    // when both are waiting.
     for (Service& service : services_) {
-      if (service.notify) {
-        fds.push_back({service.notify->fd(), POLLIN, 0});
-        sources.emplace_back(Source::kNotify, &service);
-      }
       if (service.out.fd.valid()) {
         fds.push_back({service.out.fd.get(), POLLIN, 0});
         sources.emplace_back(Source::kStdout, &service);
@@ -245,6 +244,10 @@ class Supervisor {
       if (service.err.fd.valid()) {
         fds.push_back({service.err.fd.get(), POLLIN, 0});
         sources.emplace_back(Source::kStderr, &service);
+      }
+      if (service.notify) {
+        fds.push_back({service.notify->fd(), POLLIN, 0});
+        sources.emplace_back(Source::kNotify, &service);
       }
     }
     const int ready = ::poll(fds.data(), fds.size(), poll_timeout_ms());
@@ -568,9 +571,9 @@ class Supervisor {
 
   void on_exit(Service& service, int status) {
     // Drain what the child said before it died, then forget the instance.
-    read_notify(service);
     read_stream(service, service.out, true);
     read_stream(service, service.err, true);
+    read_notify(service);
     close_stream(service, service.out);
     close_stream(service, service.err);
     service.notify.reset();
@@ -626,8 +629,7 @@ class Supervisor {
     service.state = State::kWaitingRestart;
     service.restart_at = now + from_seconds(delay);
     log(service.name() + " exited with " + how + ", restarting in " + format_seconds(delay) +
-        " s (" + std::to_string(service.restarts) + "/" + std::to_string(spec.max_restarts) +
-        ")");
+        " s (" + std::to_string(service.restarts) + "/" + std::to_string(spec.max_restarts) + ")");
   }
 
   // Grandchildren that outlived their group's leader were re-parented here: end them and reap

@@ -125,8 +125,7 @@ INSTANTIATE_TEST_SUITE_P(
     Errors, MalformedLaunchFileTest,
     ::testing::Values(
         BadFile{"NotAnObject", R"([1])", "top level: expected an object, got array"},
-        BadFile{"UnknownTopLevelKey", R"({"services": [], "servces": 1})",
-                "servces: unknown key"},
+        BadFile{"UnknownTopLevelKey", R"({"services": [], "servces": 1})", "servces: unknown key"},
         BadFile{"MissingServices", R"({"name": "x"})",
                 "services: missing (a launch file lists at least one service)"},
         BadFile{"EmptyServices", R"({"services": []})",
@@ -156,16 +155,18 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"UnknownVariable",
                 R"({"services": [{"name": "a", "command": ["${APO_BN_DIR}/x"]}]})",
                 "services[0].command[0]: unknown variable ${APO_BN_DIR}"},
-        BadFile{"UnknownVariableInEnvironment",
-                R"({"environment": {"A": "${NOPE}"}, "services": [{"name": "a", "command": ["x"]}]})",
-                "environment.A: unknown variable ${NOPE}"},
+        BadFile{
+            "UnknownVariableInEnvironment",
+            R"({"environment": {"A": "${NOPE}"}, "services": [{"name": "a", "command": ["x"]}]})",
+            "environment.A: unknown variable ${NOPE}"},
         BadFile{"EnvironmentValueWrongType",
                 R"({"services": [{"name": "a", "command": ["x"], "environment": {"N": 3}}]})",
                 "services[0].environment.N: expected a string, got number"},
-        BadFile{"ReservedVariable",
-                R"({"environment": {"NOTIFY_SOCKET": "/x"}, "services": [{"name": "a", "command": ["x"]}]})",
-                "environment.NOTIFY_SOCKET: set by the launcher for each service; cannot be set "
-                "here"},
+        BadFile{
+            "ReservedVariable",
+            R"({"environment": {"NOTIFY_SOCKET": "/x"}, "services": [{"name": "a", "command": ["x"]}]})",
+            "environment.NOTIFY_SOCKET: set by the launcher for each service; cannot be set "
+            "here"},
         BadFile{"BadRestart",
                 R"({"services": [{"name": "a", "command": ["x"], "restart": "sometimes"}]})",
                 "services[0].restart: expected \"on-failure\", \"always\" or \"never\", got "

@@ -4,8 +4,9 @@
 #include <poll.h>
 #include <signal.h>
 #include <stdlib.h>
-#include <sys/wait.h>
 #include <unistd.h>
+
+#include <sys/wait.h>
 // glibc 2.36's <sys/pidfd.h> lacks __BEGIN_DECLS: without this its functions get C++ linkage.
 extern "C" {
 #include <sys/pidfd.h>
@@ -54,8 +55,9 @@ std::filesystem::path TempDir::write(const std::string& name, const std::string&
   return file;
 }
 
-CapturedProcess::CapturedProcess(const std::vector<std::string>& argv,
-                                 const std::vector<std::pair<std::string, std::string>>& environment) {
+CapturedProcess::CapturedProcess(
+    const std::vector<std::string>& argv,
+    const std::vector<std::pair<std::string, std::string>>& environment) {
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) {
     throw std::system_error(errno, std::generic_category(), "pipe2");
@@ -155,8 +157,7 @@ std::optional<std::string> CapturedProcess::wait_for_line(
 std::optional<std::string> CapturedProcess::wait_for(std::string_view text,
                                                      std::chrono::milliseconds timeout) {
   return wait_for_line(
-      [text](std::string_view line) { return line.find(text) != std::string_view::npos; },
-      timeout);
+      [text](std::string_view line) { return line.find(text) != std::string_view::npos; }, timeout);
 }
 
 bool CapturedProcess::wait_for_count(std::string_view text, size_t count,

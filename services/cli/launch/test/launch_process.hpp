@@ -1,7 +1,5 @@
 #pragma once
 
-#include <sys/types.h>
-
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -10,6 +8,8 @@
 #include <string_view>
 #include <utility>
 #include <vector>
+
+#include <sys/types.h>
 
 // Test support for running the launcher (or any program) as a real child process and watching
 // its output; shared by the launcher's own tests and the systemd-unit tests in tests/systemd.
@@ -43,8 +43,9 @@ class TempDir {
 class CapturedProcess {
  public:
   /// Starts argv[0] (a path) with this process's environment plus `environment`.
-  explicit CapturedProcess(const std::vector<std::string>& argv,
-                           const std::vector<std::pair<std::string, std::string>>& environment = {});
+  explicit CapturedProcess(
+      const std::vector<std::string>& argv,
+      const std::vector<std::pair<std::string, std::string>>& environment = {});
   ~CapturedProcess();
   CapturedProcess(const CapturedProcess&) = delete;
   CapturedProcess& operator=(const CapturedProcess&) = delete;

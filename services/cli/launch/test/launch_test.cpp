@@ -1,7 +1,6 @@
 // The launcher as a real process supervising real child processes (the test helper).
 
 #include <signal.h>
-#include <sys/prctl.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -10,6 +9,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sys/prctl.h>
 
 #include "launch_process.hpp"
 
@@ -48,6 +48,12 @@ class LaunchTest : public ::testing::Test {
     return Json{{"name", name}, {"command", command}, {"restart_backoff_s", {0.05, 0.2}}};
   }
 
+  // The launcher's environment: its runtime directory inside the test's, so that even a
+  // SIGKILLed launcher leaves nothing behind.
+  std::vector<std::pair<std::string, std::string>> env() const {
+    return {{"XDG_RUNTIME_DIR", dir_.path().string()}};
+  }
+
   std::string pids_file(const std::string& name) const {
     return (dir_.path() / (name + ".pids")).string();
   }
@@ -62,10 +68,10 @@ class LaunchTest : public ::testing::Test {
 };
 
 TEST_F(LaunchTest, PrefixesEachLineWithTheServiceName) {
-  const auto file = write_launch_file(Json::array(
-      {helper("talker", {"--out", "hello", "--out", "second line", "--err", "oops", "--partial",
-                         "no newline", "--exit", "0"})}));
-  CapturedProcess launcher({launcher_path(), file});
+  const auto file = write_launch_file(
+      Json::array({helper("talker", {"--out", "hello", "--out", "second line", "--err", "oops",
+                                     "--partial", "no newline", "--exit", "0"})}));
+  CapturedProcess launcher({launcher_path(), file}, env());
   ASSERT_EQ(launcher.wait_exit(), 0) << launcher.output();
   EXPECT_EQ(launcher.count("[talker] hello"), 1u) << launcher.output();
   EXPECT_EQ(launcher.count("[talker] second line"), 1u);
@@ -78,11 +84,12 @@ TEST_F(LaunchTest, RelaysStatusAndPassesEnvironment) {
   Json service = helper("env", {"--print-env", "APO_TEST_VALUE", "--print-env", "NOTIFY_SOCKET",
                                 "--status", "warming up"});
   service["environment"] = {{"APO_TEST_VALUE", "${APO_TEST_BASE}-service"}};
-  const auto file = write_launch_file(Json::array({service}),
-                                      {{"environment", {{"APO_TEST_BASE", "file"}}}});
-  CapturedProcess launcher({launcher_path(), file});
+  const auto file =
+      write_launch_file(Json::array({service}), {{"environment", {{"APO_TEST_BASE", "file"}}}});
+  CapturedProcess launcher({launcher_path(), file}, env());
   ASSERT_TRUE(launcher.wait_for("[launch] env status: warming up")) << launcher.output();
-  EXPECT_EQ(launcher.count("[env] APO_TEST_VALUE=file-service"), 1u) << launcher.output();
+  // Output comes over a pipe, the status over the notify socket: either may come first.
+  EXPECT_TRUE(launcher.wait_for("[env] APO_TEST_VALUE=file-service")) << launcher.output();
   const auto socket = launcher.wait_for("[env] NOTIFY_SOCKET=/");
   EXPECT_TRUE(socket) << launcher.output();
   launcher.send_signal(SIGTERM);
@@ -91,11 +98,12 @@ TEST_F(LaunchTest, RelaysStatusAndPassesEnvironment) {
 
 TEST_F(LaunchTest, RestartsACrashedService) {
   const auto state = (dir_.path() / "crash.count").string();
-  const auto file = write_launch_file(
-      Json::array({helper("crasher", {"--crash-times", "1", "--state", state})}));
-  CapturedProcess launcher({launcher_path(), file});
+  const auto file =
+      write_launch_file(Json::array({helper("crasher", {"--crash-times", "1", "--state", state})}));
+  CapturedProcess launcher({launcher_path(), file}, env());
   ASSERT_TRUE(launcher.wait_for_count("[launch] crasher ready", 2)) << launcher.output();
-  EXPECT_EQ(launcher.count("[launch] crasher exited with signal 11, restarting in 0.05 s (1/5)"), 1u)
+  EXPECT_EQ(launcher.count("[launch] crasher exited with signal 11, restarting in 0.05 s (1/5)"),
+            1u)
       << launcher.output();
   const auto pids = read_pids(pids_file("crasher"));
   ASSERT_EQ(pids.size(), 2u);
@@ -111,8 +119,9 @@ TEST_F(LaunchTest, GivesUpAfterMaxRestarts) {
   crasher["max_restarts"] = 2;
   Json steady = helper("steady", {});
   const auto file = write_launch_file(Json::array({crasher, steady}));
-  CapturedProcess launcher({launcher_path(), file});
-  ASSERT_TRUE(launcher.wait_for("[launch] crasher exited with signal 11, giving up after 2 restarts"))
+  CapturedProcess launcher({launcher_path(), file}, env());
+  ASSERT_TRUE(
+      launcher.wait_for("[launch] crasher exited with signal 11, giving up after 2 restarts"))
       << launcher.output();
   EXPECT_EQ(launcher.count("[launch] crasher ready"), 3u) << launcher.output();
   EXPECT_EQ(launcher.count("restarting in 0.05 s (1/2)"), 1u);
@@ -125,11 +134,26 @@ TEST_F(LaunchTest, GivesUpAfterMaxRestarts) {
   EXPECT_EQ(launcher.count("[launch] failed permanently: crasher"), 1u) << launcher.output();
 }
 
+TEST_F(LaunchTest, RestartCountStartsOverAfterAStableRun) {
+  // Each instance is up for 0.2 s, longer than restart_reset_s: every crash is the first.
+  const auto state = (dir_.path() / "crash.count").string();
+  Json flaky = helper("flaky", {"--crash-times", "3", "--state", state, "--delay-ms", "200"});
+  flaky["max_restarts"] = 1;
+  flaky["restart_reset_s"] = 0.1;
+  const auto file = write_launch_file(Json::array({flaky}));
+  CapturedProcess launcher({launcher_path(), file}, env());
+  ASSERT_TRUE(launcher.wait_for_count("[launch] flaky ready", 4)) << launcher.output();
+  EXPECT_EQ(launcher.count("restarting in 0.05 s (1/1)"), 3u) << launcher.output();
+  EXPECT_EQ(launcher.count("giving up"), 0u) << launcher.output();
+  launcher.send_signal(SIGTERM);
+  EXPECT_EQ(launcher.wait_exit(), 0) << launcher.output();
+}
+
 TEST_F(LaunchTest, ExitsOnItsOwnWhenEveryServiceHasEnded) {
   Json failing = helper("failing", {"--exit", "3"});
   failing["restart"] = "never";
   const auto file = write_launch_file(Json::array({failing, helper("done", {"--exit", "0"})}));
-  CapturedProcess launcher({launcher_path(), file});
+  CapturedProcess launcher({launcher_path(), file}, env());
   EXPECT_EQ(launcher.wait_exit(), 1) << launcher.output();
   EXPECT_EQ(launcher.count("[launch] failing exited with status 3, not restarting"), 1u)
       << launcher.output();
@@ -142,7 +166,7 @@ TEST_F(LaunchTest, SigtermStopsEveryChild) {
   const auto grandchildren = (dir_.path() / "grandchild.pids").string();
   const auto file = write_launch_file(
       Json::array({helper("a", {}), helper("b", {"--grandchild", grandchildren}), stubborn}));
-  CapturedProcess launcher({launcher_path(), file});
+  CapturedProcess launcher({launcher_path(), file}, env());
   for (const char* name : {"a", "b", "stubborn"}) {
     ASSERT_TRUE(launcher.wait_for(std::string("[launch] ") + name + " ready")) << launcher.output();
   }
@@ -173,7 +197,7 @@ TEST_F(LaunchTest, SigtermStopsEveryChild) {
 
 TEST_F(LaunchTest, SigkillOfTheLauncherLeavesNoOrphans) {
   const auto file = write_launch_file(Json::array({helper("a", {}), helper("b", {})}));
-  CapturedProcess launcher({launcher_path(), file});
+  CapturedProcess launcher({launcher_path(), file}, env());
   ASSERT_TRUE(launcher.wait_for("[launch] a ready")) << launcher.output();
   ASSERT_TRUE(launcher.wait_for("[launch] b ready")) << launcher.output();
   const auto a = read_pids(pids_file("a"));
@@ -194,10 +218,10 @@ TEST_F(LaunchTest, WatchdogExpiryRestartsTheService) {
   Json healthy = helper("healthy", {});
   healthy["watchdog_s"] = 0.4;
   const auto file = write_launch_file(Json::array({hanging, healthy}));
-  CapturedProcess launcher({launcher_path(), file});
+  CapturedProcess launcher({launcher_path(), file}, env());
   ASSERT_TRUE(launcher.wait_for("[launch] hanging watchdog timeout: no WATCHDOG=1 within 0.4 s"))
       << launcher.output();
-  EXPECT_EQ(launcher.count("[hanging] WATCHDOG_USEC=400000"), 1u) << launcher.output();
+  EXPECT_TRUE(launcher.wait_for("[hanging] WATCHDOG_USEC=400000")) << launcher.output();
   ASSERT_TRUE(launcher.wait_for("[launch] hanging exited with signal 6, restarting"))
       << launcher.output();
   ASSERT_TRUE(launcher.wait_for_count("[launch] hanging ready", 2)) << launcher.output();
@@ -213,7 +237,7 @@ TEST_F(LaunchTest, ReadyTimeoutCountsAsFailure) {
   silent["ready_timeout_s"] = 0.2;
   silent["restart"] = "never";
   const auto file = write_launch_file(Json::array({silent}));
-  CapturedProcess launcher({launcher_path(), file});
+  CapturedProcess launcher({launcher_path(), file}, env());
   EXPECT_EQ(launcher.wait_exit(), 1) << launcher.output();
   EXPECT_EQ(launcher.count("[launch] silent not ready within 0.2 s, stopping it"), 1u)
       << launcher.output();
@@ -227,7 +251,7 @@ TEST_F(LaunchTest, SimpleServiceIsUpWhenStarted) {
   simple["type"] = "simple";
   simple["ready_timeout_s"] = 0.1;  // not used for type simple
   const auto file = write_launch_file(Json::array({simple}));
-  CapturedProcess launcher({launcher_path(), file});
+  CapturedProcess launcher({launcher_path(), file}, env());
   ASSERT_TRUE(launcher.wait_for("[launch] simple started")) << launcher.output();
   launcher.send_signal(SIGTERM);
   EXPECT_EQ(launcher.wait_exit(), 0) << launcher.output();
@@ -239,10 +263,11 @@ TEST_F(LaunchTest, NotifiesItsOwnSupervisorOnceEverythingIsUp) {
   const auto outer = write_launch_file(Json::array({helper("x", {}), helper("y", {})}));
   Json inner_service = {{"name", "inner"}, {"command", {launcher_path(), outer}}};
   const auto nested = dir_.write("nested.json", Json{{"services", {inner_service}}}.dump());
-  CapturedProcess launcher({launcher_path(), nested.string()});
+  CapturedProcess launcher({launcher_path(), nested.string()}, env());
   ASSERT_TRUE(launcher.wait_for("[launch] inner ready")) << launcher.output();
-  EXPECT_EQ(launcher.count("[inner] [launch] x ready"), 1u) << launcher.output();
-  EXPECT_EQ(launcher.count("[inner] [launch] y ready"), 1u) << launcher.output();
+  // The inner launcher's messages come over a pipe, its READY=1 over its socket: either first.
+  EXPECT_TRUE(launcher.wait_for("[inner] [launch] x ready")) << launcher.output();
+  EXPECT_TRUE(launcher.wait_for("[inner] [launch] y ready")) << launcher.output();
   ASSERT_TRUE(launcher.wait_for("[launch] inner status: 2 of 2 services up")) << launcher.output();
   launcher.send_signal(SIGTERM);
   EXPECT_EQ(launcher.wait_exit(), 0) << launcher.output();
@@ -262,20 +287,20 @@ TEST_F(LaunchTest, PrintShowsExpandedCommandLines) {
   const auto file = write_launch_file(Json::array({a, b}));
   CapturedProcess launcher({launcher_path(), file, "--print"}, {{"APO_BIN_DIR", "/opt/apo"}});
   ASSERT_EQ(launcher.wait_exit(), 0) << launcher.output();
-  EXPECT_EQ(launcher.lines(), (std::vector<std::string>{
-                                  "a: APO_DOMAIN_ID=4 /opt/apo/apo-a --config 'two words'",
-                                  "b: /bin/true"}));
+  EXPECT_EQ(launcher.lines(),
+            (std::vector<std::string>{"a: APO_DOMAIN_ID=4 /opt/apo/apo-a --config 'two words'",
+                                      "b: /bin/true"}));
 }
 
 TEST_F(LaunchTest, OnlyRunsTheNamedServices) {
   Json missing = {{"name", "missing"}, {"command", {"/nonexistent/apo-missing"}}};
   const auto file = write_launch_file(Json::array({helper("a", {"--exit", "0"}), missing}));
-  CapturedProcess launcher({launcher_path(), file, "--only", "a"});
+  CapturedProcess launcher({launcher_path(), file, "--only", "a"}, env());
   EXPECT_EQ(launcher.wait_exit(), 0) << launcher.output();
   EXPECT_EQ(launcher.count("[launch] a exited with status 0"), 1u) << launcher.output();
   EXPECT_EQ(launcher.count("missing"), 0u) << launcher.output();
 
-  CapturedProcess unknown({launcher_path(), file, "--only", "a,nope"});
+  CapturedProcess unknown({launcher_path(), file, "--only", "a,nope"}, env());
   EXPECT_EQ(unknown.wait_exit(), 2) << unknown.output();
   EXPECT_TRUE(unknown.wait_for("--only nope: no such service")) << unknown.output();
 }
@@ -283,7 +308,7 @@ TEST_F(LaunchTest, OnlyRunsTheNamedServices) {
 TEST_F(LaunchTest, MissingProgramIsAnErrorBeforeAnythingStarts) {
   Json missing = {{"name", "missing"}, {"command", {"/nonexistent/apo-missing"}}};
   const auto file = write_launch_file(Json::array({helper("a", {}), missing}));
-  CapturedProcess launcher({launcher_path(), file});
+  CapturedProcess launcher({launcher_path(), file}, env());
   EXPECT_EQ(launcher.wait_exit(), 2) << launcher.output();
   EXPECT_EQ(launcher.lines(),
             std::vector<std::string>{"apo launch: " + file +
@@ -295,7 +320,7 @@ TEST_F(LaunchTest, MissingProgramIsAnErrorBeforeAnythingStarts) {
 TEST_F(LaunchTest, MalformedFileExitsWithCode2) {
   const auto file = dir_.write("bad.json", R"({"services": [{"name": "a", "command": ["x"],
                                                             "restart": 1}]})");
-  CapturedProcess launcher({launcher_path(), file.string()});
+  CapturedProcess launcher({launcher_path(), file.string()}, env());
   EXPECT_EQ(launcher.wait_exit(), 2);
   EXPECT_EQ(launcher.lines(), std::vector<std::string>{"apo launch: " + file.string() +
                                                        ": services[0].restart: expected a "
@@ -303,13 +328,13 @@ TEST_F(LaunchTest, MalformedFileExitsWithCode2) {
 }
 
 TEST_F(LaunchTest, UsageErrors) {
-  CapturedProcess none({launcher_path()});
+  CapturedProcess none({launcher_path()}, env());
   EXPECT_EQ(none.wait_exit(), 2);
   EXPECT_TRUE(none.wait_for("no launch file given"));
-  CapturedProcess bad_option({launcher_path(), "x.json", "--frobnicate"});
+  CapturedProcess bad_option({launcher_path(), "x.json", "--frobnicate"}, env());
   EXPECT_EQ(bad_option.wait_exit(), 2);
   EXPECT_TRUE(bad_option.wait_for("unknown option --frobnicate"));
-  CapturedProcess help({launcher_path(), "--help"});
+  CapturedProcess help({launcher_path(), "--help"}, env());
   EXPECT_EQ(help.wait_exit(), 0);
   EXPECT_TRUE(help.wait_for("usage: apo launch FILE"));
 }
@@ -322,7 +347,7 @@ TEST_F(LaunchTest, ShippedLaunchFilesParse) {
       continue;
     }
     ++files;
-    CapturedProcess print({launcher_path(), entry.path().string(), "--print"});
+    CapturedProcess print({launcher_path(), entry.path().string(), "--print"}, env());
     EXPECT_EQ(print.wait_exit(), 0) << entry.path() << "\n" << print.output();
   }
   EXPECT_GT(files, 0u);

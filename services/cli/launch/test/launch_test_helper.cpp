@@ -10,14 +10,15 @@
 //   --crash             raise SIGSEGV right after READY=1
 //   --crash-times N --state F   crash only while the start count kept in F is at most N
 //   --exit CODE         exit with CODE right after READY=1
+//   --delay-ms N        with --crash or --exit: wait N ms after READY=1 first
 //   --watchdog-pings N  send only N watchdog pings, then hang (default: ping forever)
 //   --ignore-term       ignore SIGTERM
 //   --grandchild F      fork a child that waits forever; append its pid to F
+//   --config F          accepted and ignored (stands in for a service binary in unit tests)
 //
 // Otherwise it runs until SIGTERM or SIGINT, then sends STOPPING=1 and exits 0.
 
 #include <signal.h>
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -28,6 +29,8 @@
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include <sys/resource.h>
 
 #include "apo/common/sd_notify.hpp"
 
@@ -63,6 +66,7 @@ int main(int argc, char** argv) {
   int crash_times = -1;
   int exit_code = -1;
   long watchdog_pings = -1;
+  long delay_ms = 0;
   std::string state_file;
   std::string status;
   std::string grandchild_file;
@@ -99,12 +103,16 @@ int main(int argc, char** argv) {
       state_file = value();
     } else if (arg == "--exit") {
       exit_code = std::atoi(value().c_str());
+    } else if (arg == "--delay-ms") {
+      delay_ms = std::atol(value().c_str());
     } else if (arg == "--watchdog-pings") {
       watchdog_pings = std::atol(value().c_str());
     } else if (arg == "--ignore-term") {
       ignore_term = true;
     } else if (arg == "--grandchild") {
       grandchild_file = value();
+    } else if (arg == "--config") {
+      value();
     } else {
       std::fprintf(stderr, "unknown argument %s\n", argv[i]);
       return 64;
@@ -141,6 +149,10 @@ int main(int argc, char** argv) {
   }
   if (!status.empty()) {
     apo::notify_status(status);
+  }
+  if ((crash || exit_code >= 0) && delay_ms > 0) {
+    const timespec delay{static_cast<time_t>(delay_ms / 1000), (delay_ms % 1000) * 1'000'000};
+    nanosleep(&delay, nullptr);
   }
   if (crash) {
     signal(SIGSEGV, SIG_DFL);

@@ -29,15 +29,17 @@ class Loop {
   Loop(const Loop&) = delete;
   Loop& operator=(const Loop&) = delete;
 
-  /// Calls handler(T&&) for every valid sample that arrives on `reader`. The reader must outlive
-  /// the loop's use of it.
+  /// Calls handler(T& sample) for every valid sample that arrives on `reader`. The sample lives in
+  /// a buffer the loop reuses for the next one: the handler may move from it. The reader must
+  /// outlive the loop.
   template <msg::Message T, class F>
   void on(Reader<T>& reader, F handler) {
-    add_condition(reader.condition(), [&reader, handler = std::move(handler)]() mutable {
-      while (auto sample = reader.take()) {
-        handler(std::move(*sample));
-      }
-    });
+    add_condition(reader.condition(),
+                  [&reader, handler = std::move(handler), buffer = T()]() mutable {
+                    while (reader.take(buffer)) {
+                      handler(buffer);
+                    }
+                  });
   }
 
   /// Calls f every `period`, first after one period.

@@ -40,23 +40,32 @@ class Reader {
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
 
-  /// The next valid sample, if any. Fills `info` when given.
-  std::optional<T> take(eprosima::fastdds::dds::SampleInfo* info = nullptr) {
+  /// Takes the next valid sample into `out` (reusing its storage, which matters for megabyte
+  /// images); false if none is waiting. Fills `info` when given.
+  bool take(T& out, eprosima::fastdds::dds::SampleInfo* info = nullptr) {
     eprosima::fastdds::dds::SampleInfo local_info;
     eprosima::fastdds::dds::SampleInfo& i = info != nullptr ? *info : local_info;
-    T sample;
-    while (reader_->take_next_sample(&sample, &i) ==
+    while (reader_->take_next_sample(&out, &i) ==
            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (!i.valid_data) {
         continue;  // an instance state change (writer gone, instance disposed): no data
       }
-      if (const msg::Validation v = msg::validate(sample); !v.ok()) {
+      if (const msg::Validation v = msg::validate(out); !v.ok()) {
         const std::string error = "dropped invalid sample on " + name_ + ": " + v.error;
         std::cerr << "[warn] " << error << '\n';
         participant_.health().count_invalid(error);
         continue;
       }
       participant_.health().count_received();
+      return true;
+    }
+    return false;
+  }
+
+  /// The next valid sample, if any.
+  std::optional<T> take() {
+    T sample;
+    if (take(sample)) {
       return sample;
     }
     return std::nullopt;

@@ -11,7 +11,6 @@
 
 #include "apo/dds/participant.hpp"
 #include "apo/dds/topics.hpp"
-#include "apo/msg/validate.hpp"
 
 namespace apo::dds {
 
@@ -32,18 +31,10 @@ class Writer {
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
-  /// Publishes `sample`. Throws std::invalid_argument if it fails validation (a writer never
-  /// publishes what readers would drop) and std::runtime_error if the middleware refuses it.
+  /// Publishes `sample`; throws std::runtime_error if the middleware refuses it. Samples are not
+  /// validated here: readers validate everything they take (the contract's single check), and a
+  /// writer-side pass would double the cost of a 1.2 MB image.
   void write(const T& sample) {
-    if (const msg::Validation v = msg::validate(sample); !v.ok()) {
-      throw std::invalid_argument("refusing to publish an invalid sample on " + name_ + ": " +
-                                  v.error);
-    }
-    write_unchecked(sample);
-  }
-
-  /// Publishes without validation: for tests that inject malformed samples.
-  void write_unchecked(const T& sample) {
     if (!writer_->write(const_cast<T*>(&sample))) {
       throw std::runtime_error("Fast DDS refused a sample on " + name_);
     }

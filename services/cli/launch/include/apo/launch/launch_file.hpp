@@ -24,7 +24,8 @@ using Assignments = std::vector<std::pair<std::string, std::string>>;
 /// When a service whose main process exited is started again (systemd's Restart=).
 enum class RestartPolicy {
   kNever,      ///< never
-  kOnFailure,  ///< non-zero exit, a signal other than HUP/INT/TERM/PIPE, or a watchdog/ready timeout
+  kOnFailure,  ///< non-zero exit, a signal other than HUP/INT/TERM/PIPE, or a watchdog/ready
+               ///< timeout
   kAlways,     ///< any exit
 };
 
@@ -42,7 +43,7 @@ struct ServiceSpec {
   Assignments environment;           ///< file-level then service-level assignments
   ServiceType type = ServiceType::kNotify;
   RestartPolicy restart = RestartPolicy::kOnFailure;
-  int max_restarts = 5;          ///< consecutive restarts before giving up
+  int max_restarts = 5;                    ///< consecutive restarts before giving up
   double restart_backoff_initial_s = 0.5;  ///< first restart delay; doubles per consecutive restart
   double restart_backoff_max_s = 8.0;      ///< cap of the restart delay
   double restart_reset_s = 60.0;  ///< up (ready) this long: the consecutive count starts over
@@ -55,8 +56,8 @@ struct ServiceSpec {
 /// A parsed launch file.
 struct LaunchFile {
   std::filesystem::path path;
-  std::string name;                 ///< "name", or the file's stem
-  Environment base_environment;     ///< the environment variables were expanded from
+  std::string name;              ///< "name", or the file's stem
+  Environment base_environment;  ///< the environment variables were expanded from
   std::vector<ServiceSpec> services;
 };
 

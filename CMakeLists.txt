@@ -42,11 +42,15 @@ function(apo_add_gtest name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main apo_warnings)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-  set(props ENVIRONMENT "APO_SOURCE_DIR=${PROJECT_SOURCE_DIR}\\;APO_BIN_DIR=${PROJECT_BINARY_DIR}/bin")
+  # One value per property: gtest_discover_tests re-splits lists, so the two variables travel as
+  # ENVIRONMENT and ENVIRONMENT_MODIFICATION. Test names carry the executable as prefix, so
+  # `ctest -R common_test` selects a whole binary.
+  set(props ENVIRONMENT "APO_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    ENVIRONMENT_MODIFICATION "APO_BIN_DIR=set:${PROJECT_BINARY_DIR}/bin")
   if(ARG_LABELS)
     list(APPEND props LABELS "${ARG_LABELS}")
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES ${props})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 TEST_PREFIX "${name}." PROPERTIES ${props})
 endfunction()
 
 # The dependency rule of DESIGN.md: a service's *_core target must never link IDL or Fast DDS.

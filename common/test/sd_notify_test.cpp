@@ -3,8 +3,6 @@
 #include <poll.h>
 #include <stddef.h>
 #include <stdlib.h>
-#include <sys/socket.h>
-#include <sys/un.h>
 #include <unistd.h>
 
 #include <cstring>
@@ -13,6 +11,8 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 
 namespace apo {
 namespace {
@@ -56,6 +56,8 @@ class NotifyReceiver {
 
   NotifyReceiver(const NotifyReceiver&) = delete;
   NotifyReceiver& operator=(const NotifyReceiver&) = delete;
+  NotifyReceiver(NotifyReceiver&&) = delete;
+  NotifyReceiver& operator=(NotifyReceiver&&) = delete;
 
   // The next datagram, or nullopt if none arrives within a second.
   std::optional<std::string> receive() {
@@ -99,6 +101,8 @@ class ScopedEnv {
   }
   ScopedEnv(const ScopedEnv&) = delete;
   ScopedEnv& operator=(const ScopedEnv&) = delete;
+  ScopedEnv(ScopedEnv&&) = delete;
+  ScopedEnv& operator=(ScopedEnv&&) = delete;
 
  private:
   std::string name_;

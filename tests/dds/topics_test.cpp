@@ -109,7 +109,9 @@ TYPED_TEST(TopicExchangeTest, SampleCrossesProcessesWithItsQos) {
   const auto line = echo.read_line(30s);
   ASSERT_TRUE(line.has_value()) << "no sample echoed; echo stderr: " << echo.stderr_text()
                                 << "\npub stderr: " << pub.stderr_text();
-  EXPECT_TRUE(msg::from_json<TypeParam>(nlohmann::json::parse(*line)) == sample);
+  // Compared as JSON: NaN depths (no return) never compare equal as floats.
+  EXPECT_EQ(msg::to_json(msg::from_json<TypeParam>(nlohmann::json::parse(*line))),
+            msg::to_json(sample));
   EXPECT_EQ(echo.wait(10s), 0);
 
   Process list({apo_cli(), "topic", "list", "--json", "--wait", "2"}, domain_env());

@@ -36,9 +36,10 @@ using launch::testing::CapturedProcess;
 using launch::testing::TempDir;
 using namespace std::chrono_literals;
 
-const std::filesystem::path kUnitDir = APO_UNIT_DIR;
-const std::filesystem::path kInstallUnitDir = APO_INSTALL_UNIT_DIR;
-const std::filesystem::path kTemplateDir = APO_TEMPLATE_DIR;
+// The units configured for the build tree, for installation, and their templates.
+std::filesystem::path unit_dir() { return APO_UNIT_DIR; }
+std::filesystem::path install_unit_dir() { return APO_INSTALL_UNIT_DIR; }
+std::filesystem::path template_dir() { return APO_TEMPLATE_DIR; }
 
 std::string read_file(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -71,7 +72,7 @@ std::vector<std::string> generated_services() {
 }
 
 UnitFile load_unit(const std::string& unit) {
-  return UnitFile::parse(read_file(kUnitDir / unit_file_name(unit)));
+  return UnitFile::parse(read_file(unit_dir() / unit_file_name(unit)));
 }
 
 // "apo-recognizer@pcl.service" -> "recognizer@pcl".
@@ -88,10 +89,10 @@ int free_udp_port() {
   addr.sin_family = AF_INET;
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   socklen_t length = sizeof(addr);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &length);
+  const bool bound = ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0 &&
+                     ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &length) == 0;
   ::close(fd);
-  return ntohs(addr.sin_port);
+  return bound ? ntohs(addr.sin_port) : -1;
 }
 
 // Whether process `pid` has a UDP socket bound to `port` (from /proc/net/udp and its fds).
@@ -153,10 +154,10 @@ TEST(SystemdUnitsTest, AlwaysPresentUnitsAreGenerated) {
   const auto units = generated_units();
   for (const char* unit : {"apo.target", "apo-discovery.service"}) {
     EXPECT_NE(std::find(units.begin(), units.end(), unit), units.end()) << unit;
-    EXPECT_TRUE(std::filesystem::exists(kUnitDir / unit)) << unit;
-    EXPECT_TRUE(std::filesystem::exists(kInstallUnitDir / unit)) << unit;
+    EXPECT_TRUE(std::filesystem::exists(unit_dir() / unit)) << unit;
+    EXPECT_TRUE(std::filesystem::exists(install_unit_dir() / unit)) << unit;
   }
-  EXPECT_TRUE(std::filesystem::exists(kUnitDir / "apo.env"));
+  EXPECT_TRUE(std::filesystem::exists(unit_dir() / "apo.env"));
 }
 
 class UnitTest : public ::testing::TestWithParam<std::string> {};
@@ -167,7 +168,7 @@ TEST_P(UnitTest, PassesSystemdAnalyzeVerify) {
     GTEST_SKIP() << "systemd-analyze is not installed";
   }
   // An instance is verified by naming it beside its template.
-  CapturedProcess verify({analyze, "verify", (kUnitDir / GetParam()).string()});
+  CapturedProcess verify({analyze, "verify", (unit_dir() / GetParam()).string()});
   EXPECT_EQ(verify.wait_exit(30s), 0) << verify.output();
   EXPECT_EQ(verify.output(), "") << "systemd-analyze verify complained";
 }
@@ -184,7 +185,7 @@ TEST_P(UnitTest, HasTheProjectSettings) {
   EXPECT_EQ(file.get("Service", "Restart"), "on-failure");
   EXPECT_TRUE(file.get("Service", "RestartSec"));
   EXPECT_EQ(file.get("Service", "TimeoutStopSec"), "10");
-  EXPECT_EQ(file.get("Service", "EnvironmentFile"), (kUnitDir / "apo.env").string());
+  EXPECT_EQ(file.get("Service", "EnvironmentFile"), (unit_dir() / "apo.env").string());
   if (unit == "apo-discovery.service") {
     EXPECT_EQ(file.get("Service", "Type"), "simple");
     EXPECT_EQ(file.get("Service", "KillSignal"), "SIGINT");
@@ -199,7 +200,7 @@ TEST_P(UnitTest, HasTheProjectSettings) {
 
 TEST_P(UnitTest, InstalledUnitUsesInstallPaths) {
   const std::string unit = GetParam();
-  const std::string text = read_file(kInstallUnitDir / unit_file_name(unit));
+  const std::string text = read_file(install_unit_dir() / unit_file_name(unit));
   ASSERT_FALSE(text.empty());
   EXPECT_EQ(text.find(APO_BUILD_DIR), std::string::npos) << "points into the build tree";
   if (unit.ends_with(".service")) {
@@ -225,6 +226,7 @@ void run_units_under_launcher(const std::filesystem::path& unit_dir,
                               const std::vector<std::string>& units) {
   TempDir dir;
   const int discovery_port = free_udp_port();
+  ASSERT_GT(discovery_port, 0);
   // This test's own DDS domain and discovery port, so that parallel tests and a real
   // deployment are never disturbed.
   const Environment overrides = {{"APO_DOMAIN_ID", std::to_string(1 + ::getpid() % 200)},
@@ -281,8 +283,10 @@ void run_units_under_launcher(const std::filesystem::path& unit_dir,
   std::map<std::string, pid_t> pids;
   for (const auto& [name, type] : types) {
     SCOPED_TRACE(name);
-    const std::string up = type == "notify" ? " ready (pid" : " started (pid";
-    const auto line = launcher.wait_for("[launch] " + name + up, 60s);
+    std::string expected = "[launch] ";
+    expected += name;
+    expected += type == "notify" ? " ready (pid" : " started (pid";
+    const auto line = launcher.wait_for(expected, 60s);
     ASSERT_TRUE(line) << launcher.output();
     pids[name] = launch::testing::pid_in_line(*line);
   }
@@ -306,7 +310,7 @@ void run_units_under_launcher(const std::filesystem::path& unit_dir,
 }
 
 TEST(SystemdUnitsTest, GeneratedUnitsRunUnderTheLauncher) {
-  run_units_under_launcher(kUnitDir, generated_services());
+  run_units_under_launcher(unit_dir(), generated_services());
 }
 
 // Every service template, including those whose binaries do not exist yet: configured here as
@@ -321,12 +325,12 @@ TEST(SystemdUnitsTest, EveryServiceTemplateRunsWithAStandInBinary) {
   const std::map<std::string, std::string> values = {
       {"@APO_BIN_DIR@", bin.string()},
       {"@APO_CONFIG_DIR@", dir.path().string()},
-      {"@APO_ENV_FILE@", (kUnitDir / "apo.env").string()},
+      {"@APO_ENV_FILE@", (unit_dir() / "apo.env").string()},
       {"@APO_DOC_URL@", "file:///dev/null"},
       {"@APO_USER_SETTINGS@", ""},
       {"@APO_FAST_DISCOVERY_SERVER@", "/usr/bin/fast-discovery-server"}};
   std::vector<std::string> names;
-  for (const auto& entry : std::filesystem::directory_iterator(kTemplateDir)) {
+  for (const auto& entry : std::filesystem::directory_iterator(template_dir())) {
     const std::string file = entry.path().filename().string();
     if (!file.ends_with(".service.in") || file == "apo-discovery.service.in") {
       continue;

@@ -37,7 +37,7 @@ UnitFile UnitFile::parse(const std::string& text) {
   std::string pending;  // a line continued with a trailing backslash
   while (std::getline(in, line)) {
     if (!pending.empty()) {
-      line = pending + " " + trim(line);
+      line = pending.append(" ").append(trim(line));
       pending.clear();
     }
     const std::string trimmed = trim(line);

@@ -5,7 +5,12 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <mutex>
+#include <utility>
+#include <vector>
 #include <sstream>
+
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
 #include "apo/dds/loop.hpp"
 #include "apo/dds/reader.hpp"
@@ -30,6 +35,7 @@ constexpr const char* kUsage =
 struct Entry {
   msg::ServiceStatus status;
   bool alive = true;
+  fdds::InstanceHandle_t writer;  // the heartbeat writer (one per process)
 };
 
 std::string label(const msg::ServiceStatus& s) {
@@ -43,9 +49,35 @@ nlohmann::json entry_json(const Entry& e) {
   return j;
 }
 
+// Liveliness changes arrive as listener callbacks on a Fast DDS thread; they are queued here and
+// applied on the loop thread.
+class LivelinessQueue : public fdds::DataReaderListener {
+ public:
+  void on_liveliness_changed(fdds::DataReader*,
+                             const fdds::LivelinessChangedStatus& status) override {
+    std::lock_guard lock(mutex_);
+    if (status.not_alive_count_change > 0) {
+      lost_.push_back(status.last_publication_handle);
+    }
+  }
+  std::vector<fdds::InstanceHandle_t> take_lost() {
+    std::lock_guard lock(mutex_);
+    return std::exchange(lost_, {});
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<fdds::InstanceHandle_t> lost_;
+};
+
 class StatusTable {
  public:
-  explicit StatusTable(dds::Reader<msg::ServiceStatus>& reader) : reader_(reader) {}
+  explicit StatusTable(dds::Reader<msg::ServiceStatus>& reader) : reader_(reader) {
+    reader_.get().set_listener(&liveliness_, fdds::StatusMask::liveliness_changed());
+  }
+  ~StatusTable() { reader_.get().set_listener(nullptr); }
+  StatusTable(const StatusTable&) = delete;
+  StatusTable& operator=(const StatusTable&) = delete;
 
   // Takes what arrived; calls on_change(entry, what) for appearances, state changes and deaths.
   template <class F>
@@ -60,26 +92,39 @@ class StatusTable {
           continue;
         }
         auto [it, inserted] = entries_.try_emplace(key);
-        const bool changed = inserted || !it->second.alive || it->second.status.state() != m.state();
+        const bool changed =
+            inserted || !it->second.alive || it->second.status.state() != m.state();
         it->second.status = m;
         it->second.alive = true;
+        it->second.writer = info.publication_handle;
         if (changed) {
           on_change(it->second, inserted ? "appeared" : "changed");
         }
       } else if (info.instance_state != fdds::ALIVE_INSTANCE_STATE) {
-        const auto it = entries_.find(key);
-        if (it != entries_.end() && it->second.alive) {
-          it->second.alive = false;
-          on_change(it->second, "dead");
-        }
+        mark_dead([&](const Entry& e) { return &e == &entries_[key]; }, on_change);
       }
+    }
+    // A writer whose liveliness lease expired: every instance it wrote is dead.
+    for (const auto& writer : liveliness_.take_lost()) {
+      mark_dead([&](const Entry& e) { return e.writer == writer; }, on_change);
     }
   }
 
   const std::map<fdds::InstanceHandle_t, Entry>& entries() const { return entries_; }
 
  private:
+  template <class Pred, class F>
+  void mark_dead(Pred&& pred, F&& on_change) {
+    for (auto& [handle, e] : entries_) {
+      if (e.alive && pred(e)) {
+        e.alive = false;
+        on_change(e, "dead");
+      }
+    }
+  }
+
   dds::Reader<msg::ServiceStatus>& reader_;
+  LivelinessQueue liveliness_;
   std::map<fdds::InstanceHandle_t, Entry> entries_;
 };
 

@@ -135,7 +135,11 @@ int main(int argc, char** argv) {
         const bool known = std::any_of(file.services.begin(), file.services.end(),
                                        [&](const ServiceSpec& s) { return s.name == name; });
         if (!known) {
-          return usage_error("--only " + name + ": no such service in " + file_name);
+          std::string message = "--only ";
+          message += name;
+          message += ": no such service in ";
+          message += file_name;
+          return usage_error(message);
         }
       }
       std::erase_if(file.services, [&](const ServiceSpec& s) {

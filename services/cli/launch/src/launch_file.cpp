@@ -71,6 +71,16 @@ bool is_service_name(std::string_view name) {
   return true;
 }
 
+// "key.name", or "name" at the top level.
+std::string child_key(const std::string& key, std::string_view name) {
+  std::string child = key;
+  if (!child.empty()) {
+    child += '.';
+  }
+  child += name;
+  return child;
+}
+
 std::string json_quoted(std::string_view text) {
   return Json(std::string(text)).dump(-1, ' ', false, Json::error_handler_t::replace);
 }
@@ -99,7 +109,7 @@ class Reader {
         known = known || a == name;
       }
       if (!known) {
-        fail(key.empty() ? name : key + "." + name, "unknown key");
+        fail(child_key(key, name), "unknown key");
       }
     }
     return value;
@@ -144,7 +154,7 @@ class Reader {
                    Assignments& assignments) const {
     expect_type(value, key, value.is_object(), "an object of strings");
     for (const auto& [name, item] : value.items()) {
-      const std::string item_key = key + "." + name;
+      const std::string item_key = child_key(key, name);
       if (!is_variable_name(name)) {
         fail(item_key, "not a valid environment variable name");
       }

@@ -11,7 +11,7 @@ namespace apo::launch {
 // runaway writer cannot grow the launcher's memory without bound.
 class LineSplitter {
  public:
-  static constexpr size_t kMaxLine = 16 * 1024;
+  static constexpr size_t kMaxLine = size_t{16} * 1024;
   using Sink = std::function<void(std::string_view line)>;
 
   // Emits every complete line of `data` (without its '\n'); keeps the rest for later.

@@ -19,6 +19,8 @@ class NotifySocket {
   ~NotifySocket();
   NotifySocket(const NotifySocket&) = delete;
   NotifySocket& operator=(const NotifySocket&) = delete;
+  NotifySocket(NotifySocket&&) = delete;
+  NotifySocket& operator=(NotifySocket&&) = delete;
 
   int fd() const { return fd_.get(); }
   const std::string& path() const { return path_; }

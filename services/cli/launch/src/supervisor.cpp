@@ -88,6 +88,8 @@ class RuntimeDirectory {
   }
   RuntimeDirectory(const RuntimeDirectory&) = delete;
   RuntimeDirectory& operator=(const RuntimeDirectory&) = delete;
+  RuntimeDirectory(RuntimeDirectory&&) = delete;
+  RuntimeDirectory& operator=(RuntimeDirectory&&) = delete;
 
   const std::string& path() const { return path_; }
 
@@ -121,6 +123,8 @@ class SignalChannel {
   }
   SignalChannel(const SignalChannel&) = delete;
   SignalChannel& operator=(const SignalChannel&) = delete;
+  SignalChannel(SignalChannel&&) = delete;
+  SignalChannel& operator=(SignalChannel&&) = delete;
 
   int fd() const { return fd_.get(); }
 
@@ -364,7 +368,10 @@ class Supervisor {
     std::vector<std::string> assignments;
     assignments.reserve(environment.size());
     for (const auto& [name, value] : environment) {
-      assignments.push_back(name + "=" + value);
+      std::string assignment = name;
+      assignment += '=';
+      assignment += value;
+      assignments.push_back(std::move(assignment));
     }
     return assignments;
   }

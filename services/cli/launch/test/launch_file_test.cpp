@@ -8,10 +8,13 @@
 namespace apo::launch {
 namespace {
 
-const Environment kEnvironment = {{"APO_BIN_DIR", "/opt/apo/bin"}, {"HOME", "/home/me"}};
+const Environment& test_environment() {
+  static const Environment environment = {{"APO_BIN_DIR", "/opt/apo/bin"}, {"HOME", "/home/me"}};
+  return environment;
+}
 
 LaunchFile parse(const std::string& text) {
-  return parse_launch_file(text, "deploy/launch/test.json", kEnvironment);
+  return parse_launch_file(text, "deploy/launch/test.json", test_environment());
 }
 
 // The message of the LaunchFileError that parsing `text` throws ("" if it does not throw).
@@ -25,28 +28,28 @@ std::string error_of(const std::string& text) {
 }
 
 TEST(ExpandVariablesTest, ExpandsKnownVariables) {
-  EXPECT_EQ(expand_variables("${APO_BIN_DIR}/apo-x", kEnvironment), "/opt/apo/bin/apo-x");
-  EXPECT_EQ(expand_variables("${HOME}:${HOME}", kEnvironment), "/home/me:/home/me");
-  EXPECT_EQ(expand_variables("plain", kEnvironment), "plain");
+  EXPECT_EQ(expand_variables("${APO_BIN_DIR}/apo-x", test_environment()), "/opt/apo/bin/apo-x");
+  EXPECT_EQ(expand_variables("${HOME}:${HOME}", test_environment()), "/home/me:/home/me");
+  EXPECT_EQ(expand_variables("plain", test_environment()), "plain");
 }
 
 TEST(ExpandVariablesTest, DefaultsAndEscapes) {
-  EXPECT_EQ(expand_variables("${NOPE:-fallback}", kEnvironment), "fallback");
-  EXPECT_EQ(expand_variables("${HOME:-fallback}", kEnvironment), "/home/me");
-  EXPECT_EQ(expand_variables("${NOPE:-}", kEnvironment), "");
-  EXPECT_EQ(expand_variables("cost $$5", kEnvironment), "cost $5");
-  EXPECT_EQ(expand_variables("${NOPE:-${HOME}/x}/y", kEnvironment), "/home/me/x/y");
-  EXPECT_EQ(expand_variables("${HOME:-${NOPE}}", kEnvironment), "/home/me");
+  EXPECT_EQ(expand_variables("${NOPE:-fallback}", test_environment()), "fallback");
+  EXPECT_EQ(expand_variables("${HOME:-fallback}", test_environment()), "/home/me");
+  EXPECT_EQ(expand_variables("${NOPE:-}", test_environment()), "");
+  EXPECT_EQ(expand_variables("cost $$5", test_environment()), "cost $5");
+  EXPECT_EQ(expand_variables("${NOPE:-${HOME}/x}/y", test_environment()), "/home/me/x/y");
+  EXPECT_EQ(expand_variables("${HOME:-${NOPE}}", test_environment()), "/home/me");
 }
 
 TEST(ExpandVariablesTest, RejectsUnknownAndMalformed) {
-  EXPECT_THROW(expand_variables("${NOPE}", kEnvironment), std::invalid_argument);
-  EXPECT_THROW(expand_variables("$HOME", kEnvironment), std::invalid_argument);
-  EXPECT_THROW(expand_variables("${HOME", kEnvironment), std::invalid_argument);
-  EXPECT_THROW(expand_variables("${A:-${HOME}", kEnvironment), std::invalid_argument);
-  EXPECT_THROW(expand_variables("${A:-${NOPE}}", kEnvironment), std::invalid_argument);
-  EXPECT_THROW(expand_variables("${1X}", kEnvironment), std::invalid_argument);
-  EXPECT_THROW(expand_variables("trailing $", kEnvironment), std::invalid_argument);
+  EXPECT_THROW(expand_variables("${NOPE}", test_environment()), std::invalid_argument);
+  EXPECT_THROW(expand_variables("$HOME", test_environment()), std::invalid_argument);
+  EXPECT_THROW(expand_variables("${HOME", test_environment()), std::invalid_argument);
+  EXPECT_THROW(expand_variables("${A:-${HOME}", test_environment()), std::invalid_argument);
+  EXPECT_THROW(expand_variables("${A:-${NOPE}}", test_environment()), std::invalid_argument);
+  EXPECT_THROW(expand_variables("${1X}", test_environment()), std::invalid_argument);
+  EXPECT_THROW(expand_variables("trailing $", test_environment()), std::invalid_argument);
 }
 
 TEST(LaunchFileTest, ParsesEveryKey) {
@@ -203,7 +206,7 @@ TEST(LaunchFileTest, InvalidJsonNamesFileAndPosition) {
 }
 
 TEST(LaunchFileTest, MissingFileIsAnError) {
-  EXPECT_THROW(load_launch_file("/nonexistent/launch.json", kEnvironment), LaunchFileError);
+  EXPECT_THROW(load_launch_file("/nonexistent/launch.json", test_environment()), LaunchFileError);
 }
 
 TEST(LaunchFileTest, SignalNames) {

@@ -50,7 +50,7 @@ TempDir::~TempDir() {
 }
 
 std::filesystem::path TempDir::write(const std::string& name, const std::string& content) const {
-  const auto file = path_ / name;
+  auto file = path_ / name;
   std::ofstream(file, std::ios::binary | std::ios::trunc) << content;
   return file;
 }
@@ -63,6 +63,7 @@ CapturedProcess::CapturedProcess(
     throw std::system_error(errno, std::generic_category(), "pipe2");
   }
   std::vector<char*> args;
+  args.reserve(argv.size() + 1);
   for (const std::string& arg : argv) {
     args.push_back(const_cast<char*>(arg.c_str()));
   }

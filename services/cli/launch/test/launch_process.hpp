@@ -28,6 +28,8 @@ class TempDir {
   ~TempDir();
   TempDir(const TempDir&) = delete;
   TempDir& operator=(const TempDir&) = delete;
+  TempDir(TempDir&&) = delete;
+  TempDir& operator=(TempDir&&) = delete;
 
   const std::filesystem::path& path() const { return path_; }
 
@@ -49,6 +51,8 @@ class CapturedProcess {
   ~CapturedProcess();
   CapturedProcess(const CapturedProcess&) = delete;
   CapturedProcess& operator=(const CapturedProcess&) = delete;
+  CapturedProcess(CapturedProcess&&) = delete;
+  CapturedProcess& operator=(CapturedProcess&&) = delete;
 
   pid_t pid() const { return pid_; }
 

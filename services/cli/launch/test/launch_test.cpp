@@ -18,7 +18,7 @@ namespace {
 
 using Json = nlohmann::json;
 
-const std::string kHelper = APO_LAUNCH_TEST_HELPER;
+constexpr const char* kHelper = APO_LAUNCH_TEST_HELPER;
 
 class LaunchTest : public ::testing::Test {
  protected:

@@ -1,7 +1,5 @@
 # apo: the user CLI (demo, launch, topic, status, ...).
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/launch/CMakeLists.txt)  # TEMP until the launcher lands
-  add_subdirectory(launch)
-endif()
+add_subdirectory(launch)
 
 add_executable(apo
   src/main.cpp

@@ -9,7 +9,8 @@ endif()
 
 apo_add_gtest(systemd_units_test
   SOURCES systemd_units_test.cpp unit_file.cpp unit_file_test.cpp
-  LIBS apo_launch_testing nlohmann_json::nlohmann_json)
+  LIBS apo_launch_testing nlohmann_json::nlohmann_json
+  LABELS systemd)
 target_compile_definitions(systemd_units_test PRIVATE
   APO_UNIT_DIR="${CMAKE_BINARY_DIR}/deploy/systemd"
   APO_INSTALL_UNIT_DIR="${CMAKE_BINARY_DIR}/deploy/systemd-install"

@@ -37,7 +37,8 @@ if(BUILD_TESTING)
 
   apo_add_gtest(launch_test
     SOURCES test/launch_file_test.cpp test/launch_test.cpp
-    LIBS apo::launch apo_launch_testing)
+    LIBS apo::launch apo_launch_testing
+    LABELS launch)
   target_compile_definitions(launch_test PRIVATE
     APO_LAUNCH_TEST_HELPER="$<TARGET_FILE:apo-launch-test-helper>"
     APO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

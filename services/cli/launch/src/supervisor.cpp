@@ -335,7 +335,7 @@ class Supervisor {
     } catch (const std::system_error& e) {
       service.notify.reset();
       log(service.name() + " cannot be started: " + e.what());
-      on_ended(service, "a start failure", false);
+      on_ended(service, "could not be started", false);
       return;
     }
     service.pid = child.pid;
@@ -604,11 +604,12 @@ class Supervisor {
         service.stop_reason == StopReason::kWatchdog) {
       clean = false;
     }
-    on_ended(service, how, clean);
+    on_ended(service, "exited with " + how, clean);
   }
 
-  // Decides what happens to a service whose instance ended (or could not start).
-  void on_ended(Service& service, const std::string& how, bool clean) {
+  // Decides what happens to a service whose instance ended (or could not start); `what`
+  // says which, e.g. "exited with signal 11".
+  void on_ended(Service& service, const std::string& what, bool clean) {
     const ServiceSpec& spec = *service.spec;
     const TimePoint now = Clock::now();
     if (service.up && now - service.up_at >= from_seconds(spec.restart_reset_s)) {
@@ -619,14 +620,13 @@ class Supervisor {
                          (spec.restart == RestartPolicy::kOnFailure && !clean);
     if (!restart) {
       service.state = clean ? State::kDone : State::kFailed;
-      log(service.name() + " exited with " + how +
-          (clean ? "" : ", not restarting (restart: never)"));
+      log(service.name() + " " + what + (clean ? "" : ", not restarting (restart: never)"));
       return;
     }
     if (service.restarts >= spec.max_restarts) {
       service.state = State::kFailed;
-      log(service.name() + " exited with " + how + ", giving up after " +
-          std::to_string(service.restarts) + " restarts");
+      log(service.name() + " " + what + ", giving up after " + std::to_string(service.restarts) +
+          " restarts");
       return;
     }
     ++service.restarts;
@@ -635,8 +635,8 @@ class Supervisor {
                  spec.restart_backoff_initial_s * std::pow(2.0, service.restarts - 1));
     service.state = State::kWaitingRestart;
     service.restart_at = now + from_seconds(delay);
-    log(service.name() + " exited with " + how + ", restarting in " + format_seconds(delay) +
-        " s (" + std::to_string(service.restarts) + "/" + std::to_string(spec.max_restarts) + ")");
+    log(service.name() + " " + what + ", restarting in " + format_seconds(delay) + " s (" +
+        std::to_string(service.restarts) + "/" + std::to_string(spec.max_restarts) + ")");
   }
 
   // Grandchildren that outlived their group's leader were re-parented here: end them and reap

@@ -255,8 +255,8 @@ std::vector<std::uint8_t> base64_decode(std::string_view text) {
 }
 
 // The types the codecs are instantiated for: every message and the structs tests build alone.
-#define APO_MSG_JSON_INSTANTIATE(T)                       \
-  template nlohmann::json to_json<T>(const T& m);         \
+#define APO_MSG_JSON_INSTANTIATE(T)               \
+  template nlohmann::json to_json<T>(const T& m); \
   template T from_json<T>(const nlohmann::json& j);
 
 APO_MSG_JSON_INSTANTIATE(Header)

@@ -59,14 +59,14 @@ void check_id(const std::string& s, const Path& p) {
 
 template <NamedEnum E>
 void check_enum(E e, const Path& p) {
-  p.require(in_range(e), "enum value " + std::to_string(static_cast<std::uint32_t>(e)) +
-                             " out of range");
+  p.require(in_range(e),
+            "enum value " + std::to_string(static_cast<std::uint32_t>(e)) + " out of range");
 }
 
 template <class V>
 void check_size(const V& v, std::size_t max, const Path& p) {
-  p.require(v.size() <= max, "more than " + std::to_string(max) + " elements (" +
-                                 std::to_string(v.size()) + ")");
+  p.require(v.size() <= max,
+            "more than " + std::to_string(max) + " elements (" + std::to_string(v.size()) + ")");
 }
 
 void check(const Header& h, const Path& p) {
@@ -164,9 +164,9 @@ void check(const Grasp& g, const Path& p) {
 }
 
 void check(const PlanStep& s, std::size_t position, const Path& p) {
-  (p / "index").require(s.index() == position,
-                        "index " + std::to_string(s.index()) + " at position " +
-                            std::to_string(position));
+  (p / "index")
+      .require(s.index() == position,
+               "index " + std::to_string(s.index()) + " at position " + std::to_string(position));
   check_enum(s.task_model(), p / "task_model");
   check_enum(s.macro(), p / "macro");
   check_enum(s.from_relation(), p / "from_relation");
@@ -232,18 +232,22 @@ Validation validate(const Image& m) {
     const Path p("");
     check(m.header(), p / "header");
     check_enum(m.encoding(), p / "encoding");
-    (p / "width").require(m.width() >= 1 && m.width() <= Limits::kMaxImageSide,
-                          "out of range (" + std::to_string(m.width()) + ")");
-    (p / "height").require(m.height() >= 1 && m.height() <= Limits::kMaxImageSide,
-                           "out of range (" + std::to_string(m.height()) + ")");
+    (p / "width")
+        .require(m.width() >= 1 && m.width() <= Limits::kMaxImageSide,
+                 "out of range (" + std::to_string(m.width()) + ")");
+    (p / "height")
+        .require(m.height() >= 1 && m.height() <= Limits::kMaxImageSide,
+                 "out of range (" + std::to_string(m.height()) + ")");
     const std::uint32_t bytes_per_pixel = 1;  // mono8 is the only encoding
-    (p / "step").require(m.step() >= m.width() * bytes_per_pixel,
-                         "step " + std::to_string(m.step()) + " shorter than a row of " +
-                             std::to_string(m.width() * bytes_per_pixel) + " bytes");
+    (p / "step")
+        .require(m.step() >= m.width() * bytes_per_pixel,
+                 "step " + std::to_string(m.step()) + " shorter than a row of " +
+                     std::to_string(m.width() * bytes_per_pixel) + " bytes");
     const std::uint64_t expected = std::uint64_t{m.step()} * m.height();
-    (p / "data").require(m.data().size() == expected,
-                         "size " + std::to_string(m.data().size()) + " != step * height = " +
-                             std::to_string(expected));
+    (p / "data")
+        .require(m.data().size() == expected,
+                 "size " + std::to_string(m.data().size()) +
+                     " != step * height = " + std::to_string(expected));
   });
 }
 
@@ -258,9 +262,10 @@ Validation validate(const RangeImage& m) {
     check_finite(m.max_depth_m(), p / "max_depth_m");
     (p / "max_depth_m").require(m.max_depth_m() > m.min_depth_m(), "not above min_depth_m");
     const std::uint64_t expected = std::uint64_t{m.intrinsics().width()} * m.intrinsics().height();
-    (p / "depth_m").require(m.depth_m().size() == expected,
-                            "size " + std::to_string(m.depth_m().size()) +
-                                " != width * height = " + std::to_string(expected));
+    (p / "depth_m")
+        .require(m.depth_m().size() == expected,
+                 "size " + std::to_string(m.depth_m().size()) +
+                     " != width * height = " + std::to_string(expected));
     // NaN marks a missing return; anything else must be a finite, non-negative depth. One
     // branch-free pass over the bit patterns (it vectorizes) for a 1.2 MB image; the offender is
     // searched for only if there is one.
@@ -352,10 +357,12 @@ Validation validate(const RelationTransition& m) {
       check_unit_or_zero(s.motion_W(), (p / "path")[i] / "motion_W");
     }
     if (!m.path().empty()) {
-      (p / "path").require(m.path().front().relation() == m.pre().relation(),
-                           "does not start at the pre relation");
-      (p / "path").require(m.path().back().relation() == m.post().relation(),
-                           "does not end at the post relation");
+      (p / "path")
+          .require(m.path().front().relation() == m.pre().relation(),
+                   "does not start at the pre relation");
+      (p / "path")
+          .require(m.path().back().relation() == m.post().relation(),
+                   "does not end at the post relation");
     }
   });
 }

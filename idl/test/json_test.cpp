@@ -1,9 +1,10 @@
+#include "apo/msg/json.hpp"
+
 #include <cmath>
 #include <string>
 
 #include <gtest/gtest.h>
 
-#include "apo/msg/json.hpp"
 #include "apo/msg/testing/samples.hpp"
 
 namespace apo::msg {
@@ -57,7 +58,8 @@ TEST(JsonTest, MissingFieldsKeepDefaults) {
 
 TEST(JsonTest, UnknownKeyIsNamed) {
   try {
-    from_json<WorldModel>(nlohmann::json::parse(R"({"objects": [{"instance_id": "a", "colour": 1}]})"));
+    from_json<WorldModel>(
+        nlohmann::json::parse(R"({"objects": [{"instance_id": "a", "colour": 1}]})"));
     FAIL() << "accepted an unknown key";
   } catch (const JsonError& e) {
     EXPECT_STREQ(e.what(), "objects[0].colour: unknown key");
@@ -79,7 +81,8 @@ TEST(JsonTest, UnknownEnumNameIsNamed) {
     from_json<TaskPlan>(nlohmann::json{{"goal_relation", "Z"}});
     FAIL() << "accepted relation Z";
   } catch (const JsonError& e) {
-    EXPECT_STREQ(e.what(), "goal_relation: unknown value 'Z' (one of: S, A, B, C, D, E, F, G, H, I)");
+    EXPECT_STREQ(e.what(),
+                 "goal_relation: unknown value 'Z' (one of: S, A, B, C, D, E, F, G, H, I)");
   }
 }
 

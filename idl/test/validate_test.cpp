@@ -1,10 +1,11 @@
+#include "apo/msg/validate.hpp"
+
 #include <cmath>
 #include <string>
 
 #include <gtest/gtest.h>
 
 #include "apo/msg/testing/samples.hpp"
-#include "apo/msg/validate.hpp"
 
 namespace apo::msg {
 namespace {

@@ -9,7 +9,6 @@
 // The parent forks the peer process itself and ends it when done.
 
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -23,6 +22,7 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <sys/wait.h>
 
 #include "apo/dds/loop.hpp"
 #include "apo/dds/participant.hpp"
@@ -258,12 +258,12 @@ int stream(double seconds) {
                  std::chrono::seconds(static_cast<long>(seconds) + 30));
   const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
   waitpid(publisher, nullptr, 0);
-  std::printf("range images 640x480 float (1.2 MB) at 30 Hz for %.0f s: sent %llu, received %llu, "
-              "lost %llu, out-of-order gaps %llu, %.1f s\n",
-              seconds, static_cast<unsigned long long>(frames),
-              static_cast<unsigned long long>(received),
-              static_cast<unsigned long long>(frames - received),
-              static_cast<unsigned long long>(gaps), elapsed);
+  std::printf(
+      "range images 640x480 float (1.2 MB) at 30 Hz for %.0f s: sent %llu, received %llu, "
+      "lost %llu, out-of-order gaps %llu, %.1f s\n",
+      seconds, static_cast<unsigned long long>(frames), static_cast<unsigned long long>(received),
+      static_cast<unsigned long long>(frames - received), static_cast<unsigned long long>(gaps),
+      elapsed);
   return received == frames ? 0 : 1;
 }
 

@@ -2,6 +2,8 @@
 // joiner gets transient-local state; a killed writer is reported dead by liveliness within 2 s;
 // `apo topic echo` prints what `apo topic pub` published; invalid samples are dropped and counted.
 
+#include "apo/dds/topics.hpp"
+
 #include <signal.h>
 #include <unistd.h>
 
@@ -13,7 +15,6 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "apo/dds/topics.hpp"
 #include "apo/msg/json.hpp"
 #include "apo/msg/testing/samples.hpp"
 #include "process.hpp"
@@ -144,8 +145,7 @@ TEST(TopicTest, LateJoinerReceivesTransientLocalState) {
 TEST(TopicTest, KilledWriterIsReportedDeadWithinTwoSeconds) {
   const JsonFile file(msg::to_json(msg::testing::sample<msg::ServiceStatus>()));
   Process watch({apo_cli(), "status", "--watch", "--json"}, domain_env());
-  Process pub({apo_cli(), "topic", "pub", "apo/status", file.arg(), "--count", "1"},
-              domain_env());
+  Process pub({apo_cli(), "topic", "pub", "apo/status", file.arg(), "--count", "1"}, domain_env());
   const auto appeared = watch.wait_for_line(
       [](const std::string& l) { return l.find("\"appeared\"") != std::string::npos; }, 30s);
   ASSERT_TRUE(appeared.has_value()) << watch.stderr_text();

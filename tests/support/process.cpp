@@ -3,12 +3,13 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
+
+#include <sys/wait.h>
 
 namespace apo::testing {
 
@@ -93,7 +94,8 @@ std::optional<std::string> Process::read_line(std::chrono::milliseconds timeout)
       out_buffer_.erase(0, nl + 1);
       return line;
     }
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
     if (left.count() <= 0 || (out_fd_ < 0 && err_fd_ < 0)) {
       return std::nullopt;
     }
@@ -107,7 +109,8 @@ std::optional<std::string> Process::wait_for_line(
     const std::function<bool(const std::string&)>& pred, std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
   while (true) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
     if (left.count() <= 0) {
       return std::nullopt;
     }
@@ -124,7 +127,8 @@ std::optional<std::string> Process::wait_for_line(
 bool Process::wait_for_stderr(const std::string& text, std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
   while (stderr_.find(text) == std::string::npos) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
     if (left.count() <= 0 || !pump(left)) {
       return stderr_.find(text) != std::string::npos;
     }

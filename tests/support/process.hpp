@@ -4,14 +4,14 @@
 // with a deadline, its stderr collected. The destructor kills (SIGKILL) and reaps it if it still
 // runs, so a failing test never leaves it behind. Only processes a test started are signalled.
 
-#include <sys/types.h>
-
 #include <chrono>
 #include <functional>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <sys/types.h>
 
 namespace apo::testing {
 

@@ -27,7 +27,8 @@ msg::Pose to_msg(const Pose& X) {
 
 Pose from_msg(const msg::Pose& X) {
   const auto& q = X.orientation();
-  return make_pose(from_msg(X.position()), Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized());
+  return make_pose(from_msg(X.position()),
+                   Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized());
 }
 
 msg::WorldPhase to_msg(WorldPhase phase) {

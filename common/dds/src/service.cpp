@@ -94,10 +94,9 @@ void StatusReporter::publish(msg::ServiceState state) {
   m.header().sequence_number(++sequence_);
   m.implementation(info_.implementation);
   m.state(state);
-  m.uptime_ns(static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() -
-                                                           start_)
-          .count()));
+  m.uptime_ns(static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                             std::chrono::steady_clock::now() - start_)
+                                             .count()));
   m.received(s.received);
   m.published(s.published);
   m.dropped_invalid(s.dropped_invalid);
@@ -180,8 +179,7 @@ int service_main(int argc, char** argv, const ServiceInfo& info, const NodeFacto
     status.publish(msg::SERVICE_RUNNING);
     notify_ready();
     notify_status("running on domain " + std::to_string(participant.domain_id()));
-    std::cerr << "[info] " << info.name << " running on domain " << participant.domain_id()
-              << "\n";
+    std::cerr << "[info] " << info.name << " running on domain " << participant.domain_id() << "\n";
     loop.run();
     notify_stopping();
     status.publish(msg::SERVICE_STOPPING);

@@ -1,6 +1,7 @@
+#include "apo/dds/conversions.hpp"
+
 #include <gtest/gtest.h>
 
-#include "apo/dds/conversions.hpp"
 #include "apo/msg/validate.hpp"
 
 namespace apo::dds {

@@ -1,9 +1,10 @@
+#include "apo/dds/loop.hpp"
+
 #include <chrono>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
 
-#include "apo/dds/loop.hpp"
 #include "apo/dds/writer.hpp"
 #include "apo/msg/testing/samples.hpp"
 #include "test_domain.hpp"

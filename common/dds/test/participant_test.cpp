@@ -1,10 +1,11 @@
+#include "apo/dds/participant.hpp"
+
 #include <chrono>
 #include <cstdlib>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
 
-#include "apo/dds/participant.hpp"
 #include "apo/dds/reader.hpp"
 #include "apo/dds/writer.hpp"
 #include "apo/msg/testing/samples.hpp"
@@ -65,7 +66,7 @@ TEST(WriterReaderTest, ReaderDropsAndCountsInvalidSample) {
   ASSERT_TRUE(w.wait_for_readers(1, 5s));
   msg::WorldModel bad = sample<msg::WorldModel>();
   bad.segment_id(3);  // disagrees with header.segment_id
-  w.write(bad);  // writers do not validate; the reader must catch it
+  w.write(bad);       // writers do not validate; the reader must catch it
   msg::WorldModel good = sample<msg::WorldModel>();
   good.segment_id(4);
   good.header().segment_id(4);

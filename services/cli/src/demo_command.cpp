@@ -43,8 +43,8 @@ int demo_command(int argc, char** argv) {
   std::cout << "apo demo: scenario '" << scenario << "'\n";
   for (const Stage& s : kStages) {
     const bool present = access((dir / s.executable).c_str(), X_OK) == 0;
-    std::cout << "  " << (present ? "[built]   " : "[missing] ") << s.executable << "  "
-              << s.role << "\n";
+    std::cout << "  " << (present ? "[built]   " : "[missing] ") << s.executable << "  " << s.role
+              << "\n";
     if (!present) {
       missing.push_back(&s);
     }

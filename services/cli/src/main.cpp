@@ -15,7 +15,8 @@ constexpr const char* kUsage =
     "  launch FILE            start the services of a launch file (deploy/launch/*.json)\n"
     "  topic list|echo|hz|pub inspect and inject traffic on the pipeline's topics\n"
     "  status                 live services and their counters, from their heartbeats\n"
-    "Every command takes --domain N and --profile FILE (or $APO_DOMAIN_ID, $APO_FASTDDS_PROFILE).\n";
+    "Every command takes --domain N and --profile FILE (or $APO_DOMAIN_ID, "
+    "$APO_FASTDDS_PROFILE).\n";
 
 }  // namespace
 

@@ -6,9 +6,9 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <sstream>
 #include <utility>
 #include <vector>
-#include <sstream>
 
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
@@ -137,7 +137,8 @@ std::string seconds_text(std::uint64_t ns) {
 void print_table(const StatusTable& table) {
   std::cout << std::left << std::setw(36) << "SERVICE" << std::setw(10) << "STATE" << std::setw(7)
             << "ALIVE" << std::setw(11) << "UPTIME" << std::setw(10) << "RECEIVED" << std::setw(11)
-            << "PUBLISHED" << std::setw(9) << "DROPPED" << "LAST ERROR\n";
+            << "PUBLISHED" << std::setw(9) << "DROPPED"
+            << "LAST ERROR\n";
   for (const auto& [handle, e] : table.entries()) {
     const auto& s = e.status;
     std::cout << std::left << std::setw(36) << label(s) << std::setw(10)
@@ -182,9 +183,9 @@ int status_command(int argc, char** argv) {
       loop.run();
       return 0;
     }
-    loop.run_until([] { return false; }, std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                              std::chrono::duration<double>(
-                                                  args.number("--wait", 1.5))));
+    loop.run_until([] { return false; },
+                   std::chrono::duration_cast<std::chrono::nanoseconds>(
+                       std::chrono::duration<double>(args.number("--wait", 1.5))));
     table.poll(on_change);
     if (json) {
       for (const auto& [handle, e] : table.entries()) {

@@ -155,7 +155,8 @@ int list(const Args& args) {
     return 0;
   }
   std::cout << std::left << std::setw(28) << "TOPIC" << std::setw(32) << "TYPE" << std::setw(9)
-            << "WRITERS" << "READERS\n";
+            << "WRITERS"
+            << "READERS\n";
   for (const auto& [name, e] : topics) {
     if (e.writers.empty() && e.readers.empty()) {
       continue;
@@ -335,8 +336,8 @@ int pub(const Args& args, const std::string& name, const std::string& json_text)
 
 int topic_command(int argc, char** argv) {
   try {
-    const Args args(argc, argv, {"--wait", "--count", "--timeout", "--window", "--rate",
-                                 "--wait-readers"},
+    const Args args(argc, argv,
+                    {"--wait", "--count", "--timeout", "--window", "--rate", "--wait-readers"},
                     {"--full", "--json", "--once"});
     const auto& pos = args.positional();
     if (pos.empty()) {

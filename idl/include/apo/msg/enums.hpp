@@ -67,7 +67,9 @@ struct EnumNames<ServiceState> {
 };
 
 template <class E>
-concept NamedEnum = requires { EnumNames<E>::kNames; };
+concept NamedEnum = requires {
+  EnumNames<E>::kNames;
+};
 
 /// True if e is one of the enumerators declared in the IDL.
 template <NamedEnum E>

@@ -14,7 +14,7 @@ template <class M, class T>
 concept Is = std::same_as<std::remove_const_t<M>, T>;
 
 template <class M, class F>
-  requires Is<M, Header>
+requires Is<M, Header>
 void for_each_field(M& m, F&& f) {
   f("stamp_ns", m.stamp_ns());
   f("sequence_number", m.sequence_number());
@@ -23,7 +23,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, Vector3>
+requires Is<M, Vector3>
 void for_each_field(M& m, F&& f) {
   f("x", m.x());
   f("y", m.y());
@@ -31,7 +31,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, Quaternion>
+requires Is<M, Quaternion>
 void for_each_field(M& m, F&& f) {
   f("w", m.w());
   f("x", m.x());
@@ -40,14 +40,14 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, Pose>
+requires Is<M, Pose>
 void for_each_field(M& m, F&& f) {
   f("position", m.position());
   f("orientation", m.orientation());
 }
 
 template <class M, class F>
-  requires Is<M, DofTriple>
+requires Is<M, DofTriple>
 void for_each_field(M& m, F&& f) {
   f("maintaining", m.maintaining());
   f("detaching", m.detaching());
@@ -55,7 +55,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, Image>
+requires Is<M, Image>
 void for_each_field(M& m, F&& f) {
   f("header", m.header());
   f("frame_index", m.frame_index());
@@ -67,7 +67,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, CameraIntrinsics>
+requires Is<M, CameraIntrinsics>
 void for_each_field(M& m, F&& f) {
   f("width", m.width());
   f("height", m.height());
@@ -78,7 +78,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, CaptureRequest>
+requires Is<M, CaptureRequest>
 void for_each_field(M& m, F&& f) {
   f("header", m.header());
   f("capture_id", m.capture_id());
@@ -86,7 +86,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, RangeImage>
+requires Is<M, RangeImage>
 void for_each_field(M& m, F&& f) {
   f("header", m.header());
   f("capture_id", m.capture_id());
@@ -99,7 +99,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, SegmentEvent>
+requires Is<M, SegmentEvent>
 void for_each_field(M& m, F&& f) {
   f("segment_id", m.segment_id());
   f("header", m.header());
@@ -113,7 +113,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, ObjectInstance>
+requires Is<M, ObjectInstance>
 void for_each_field(M& m, F&& f) {
   f("instance_id", m.instance_id());
   f("model_id", m.model_id());
@@ -124,7 +124,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, WorldModel>
+requires Is<M, WorldModel>
 void for_each_field(M& m, F&& f) {
   f("segment_id", m.segment_id());
   f("phase", m.phase());
@@ -135,7 +135,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, ContactPair>
+requires Is<M, ContactPair>
 void for_each_field(M& m, F&& f) {
   f("manipulated_face", m.manipulated_face());
   f("environment_instance_id", m.environment_instance_id());
@@ -145,7 +145,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, AdmissibleRegion>
+requires Is<M, AdmissibleRegion>
 void for_each_field(M& m, F&& f) {
   f("maintaining_W", m.maintaining_W());
   f("detaching_W", m.detaching_W());
@@ -153,7 +153,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, RelationState>
+requires Is<M, RelationState>
 void for_each_field(M& m, F&& f) {
   f("relation", m.relation());
   f("dof", m.dof());
@@ -162,7 +162,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, PathStep>
+requires Is<M, PathStep>
 void for_each_field(M& m, F&& f) {
   f("relation", m.relation());
   f("X_WO", m.X_WO());
@@ -170,7 +170,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, RelationTransition>
+requires Is<M, RelationTransition>
 void for_each_field(M& m, F&& f) {
   f("segment_id", m.segment_id());
   f("header", m.header());
@@ -185,7 +185,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, Grasp>
+requires Is<M, Grasp>
 void for_each_field(M& m, F&& f) {
   f("grasp_id", m.grasp_id());
   f("X_OG", m.X_OG());
@@ -193,7 +193,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, PlanStep>
+requires Is<M, PlanStep>
 void for_each_field(M& m, F&& f) {
   f("index", m.index());
   f("task_model", m.task_model());
@@ -209,7 +209,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, TaskPlan>
+requires Is<M, TaskPlan>
 void for_each_field(M& m, F&& f) {
   f("segment_id", m.segment_id());
   f("header", m.header());
@@ -223,7 +223,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, ContactEvent>
+requires Is<M, ContactEvent>
 void for_each_field(M& m, F&& f) {
   f("time_s", m.time_s());
   f("other_instance_id", m.other_instance_id());
@@ -232,7 +232,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, StepResult>
+requires Is<M, StepResult>
 void for_each_field(M& m, F&& f) {
   f("index", m.index());
   f("status", m.status());
@@ -242,7 +242,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, ExecutionResult>
+requires Is<M, ExecutionResult>
 void for_each_field(M& m, F&& f) {
   f("segment_id", m.segment_id());
   f("header", m.header());
@@ -259,7 +259,7 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
-  requires Is<M, ServiceStatus>
+requires Is<M, ServiceStatus>
 void for_each_field(M& m, F&& f) {
   f("service", m.service());
   f("host", m.host());
@@ -277,6 +277,8 @@ void for_each_field(M& m, F&& f) {
 
 /// True for every struct that has a field list.
 template <class T>
-concept Struct = requires(T& t) { for_each_field(t, [](const char*, auto&) {}); };
+concept Struct = requires(T& t) {
+  for_each_field(t, [](const char*, auto&) {});
+};
 
 }  // namespace apo::msg

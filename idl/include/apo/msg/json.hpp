@@ -4,8 +4,8 @@
 ///
 /// Fields keep their IDL names; enums are their names from enums.hpp ("E", "S-to-A");
 /// sequence<octet> is a base64 string; NaN (no return in a range image) is null. Decoding accepts
-/// any subset of the fields (the rest keep their defaults) and rejects unknown keys, wrong types and
-/// unknown enum names with a JsonError naming the path, e.g. `objects[1].X_WO.position.x`.
+/// any subset of the fields (the rest keep their defaults) and rejects unknown keys, wrong types
+/// and unknown enum names with a JsonError naming the path, e.g. `objects[1].X_WO.position.x`.
 
 #include <cstddef>
 #include <cstdint>

@@ -73,6 +73,8 @@ struct MessageTraits<ServiceStatus> {
 
 /// True for the types that travel on a topic.
 template <class T>
-concept Message = requires { typename MessageTraits<T>::PubSubType; };
+concept Message = requires {
+  typename MessageTraits<T>::PubSubType;
+};
 
 }  // namespace apo::msg

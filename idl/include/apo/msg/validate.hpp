@@ -14,11 +14,11 @@ namespace apo::msg {
 
 /// Limits shared by writers and readers.
 struct Limits {
-  static constexpr std::size_t kMaxIdLength = 64;          // instance, model, grasp, service ids
+  static constexpr std::size_t kMaxIdLength = 64;  // instance, model, grasp, service ids
   static constexpr std::size_t kMaxFrameIdLength = 64;
   static constexpr std::size_t kMaxHostLength = 255;
-  static constexpr std::size_t kMaxTextLength = 1024;      // reasons, errors
-  static constexpr std::uint32_t kMaxImageSide = 8192;     // pixels
+  static constexpr std::size_t kMaxTextLength = 1024;   // reasons, errors
+  static constexpr std::uint32_t kMaxImageSide = 8192;  // pixels
   static constexpr std::size_t kMaxObjects = 256;
   static constexpr std::size_t kMaxContacts = 256;
   static constexpr std::size_t kMaxRegionDirections = 64;
@@ -26,7 +26,7 @@ struct Limits {
   static constexpr std::size_t kMaxPlanSteps = 64;
   static constexpr std::size_t kMaxViaPoints = 16;
   static constexpr std::size_t kMaxContactEvents = 1024;
-  static constexpr double kUnitTolerance = 1e-3;           // |q| and |n| within 1 +- this
+  static constexpr double kUnitTolerance = 1e-3;  // |q| and |n| within 1 +- this
 };
 
 /// What is wrong with a message, naming the field ("objects[2].X_WO.orientation: not a unit

@@ -1,0 +1,51 @@
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace apo {
+class ParamReader;
+}
+
+namespace apo::planner {
+
+/// The planner's parameters. Distances in metres, angles in radians.
+struct PlannerParams {
+  /// Distance from the goal back along the approach direction to the approach configuration,
+  /// where plain motion ends and the macro's guarded motion begins (§IV-D: "three centimeters").
+  double approach_offset_m = 0.03;
+  /// Further distance back from the approach configuration to the entry (start) configuration
+  /// of a model that starts in free space (§IV-D: "one centimeter").
+  double start_offset_m = 0.01;
+  /// A guarded motion (move-to-contact) gives up this far beyond the expected contact.
+  double overtravel_m = 0.01;
+  /// Height of the free space for S-to-S; unset: the workcell's transport_height_m.
+  std::optional<double> transport_height_m;
+  /// The gripper's boxes are grown by this much on every side for the collision checks.
+  double collision_margin_m = 0.001;
+  /// Straight segments of a plan are checked for gripper collisions at least this densely.
+  double sample_step_m = 0.005;
+  double sample_step_rad = 0.05;
+  /// Face contacts at the configurations of the path (§IV-C): same plane within distance_m,
+  /// opposite normals within angle_rad, overlap of at least min_area_m2.
+  double contact_distance_m = 1e-3;
+  double contact_angle_rad = 2.0 * 3.14159265358979323846 / 180.0;
+  double contact_min_area_m2 = 1e-8;
+};
+
+/// Reads the keys of PlannerParams from `reader`'s object (missing keys keep their defaults) and
+/// checks them: offsets, overtravel and margin >= 0, sample steps and tolerances > 0, transport
+/// height finite. The caller's finish() reports unknown keys.
+/// @throws ParamError naming the key.
+PlannerParams read_planner_params(ParamReader& reader);
+
+/// Parses a JSON object of PlannerParams keys; unknown keys are errors.
+/// @throws ParamError naming `source` and the key.
+PlannerParams planner_params_from_json(const nlohmann::json& j, const std::string& source);
+
+/// The JSON object of `params` (transport_height_m only when set).
+nlohmann::json planner_params_to_json(const PlannerParams& params);
+
+}  // namespace apo::planner

@@ -1,0 +1,70 @@
+#include "apo/planner/params.hpp"
+
+#include <cmath>
+
+#include "apo/common/params.hpp"
+
+namespace apo::planner {
+namespace {
+
+void read_non_negative(ParamReader& reader, std::string_view key, double& value) {
+  reader.read(key, value);
+  if (value < 0.0) {
+    reader.fail(key, "must be >= 0");
+  }
+}
+
+void read_positive(ParamReader& reader, std::string_view key, double& value) {
+  reader.read(key, value);
+  if (value <= 0.0) {
+    reader.fail(key, "must be > 0");
+  }
+}
+
+}  // namespace
+
+PlannerParams read_planner_params(ParamReader& reader) {
+  PlannerParams p;
+  read_non_negative(reader, "approach_offset_m", p.approach_offset_m);
+  read_non_negative(reader, "start_offset_m", p.start_offset_m);
+  read_non_negative(reader, "overtravel_m", p.overtravel_m);
+  if (reader.has("transport_height_m")) {
+    double height = 0.0;
+    reader.require("transport_height_m", height);
+    p.transport_height_m = height;
+  }
+  read_non_negative(reader, "collision_margin_m", p.collision_margin_m);
+  read_positive(reader, "sample_step_m", p.sample_step_m);
+  read_positive(reader, "sample_step_rad", p.sample_step_rad);
+  read_positive(reader, "contact_distance_m", p.contact_distance_m);
+  read_positive(reader, "contact_angle_rad", p.contact_angle_rad);
+  read_positive(reader, "contact_min_area_m2", p.contact_min_area_m2);
+  return p;
+}
+
+PlannerParams planner_params_from_json(const nlohmann::json& j, const std::string& source) {
+  ParamReader reader(j, source);
+  PlannerParams p = read_planner_params(reader);
+  reader.finish();
+  return p;
+}
+
+nlohmann::json planner_params_to_json(const PlannerParams& p) {
+  nlohmann::json j = {
+      {"approach_offset_m", p.approach_offset_m},
+      {"start_offset_m", p.start_offset_m},
+      {"overtravel_m", p.overtravel_m},
+      {"collision_margin_m", p.collision_margin_m},
+      {"sample_step_m", p.sample_step_m},
+      {"sample_step_rad", p.sample_step_rad},
+      {"contact_distance_m", p.contact_distance_m},
+      {"contact_angle_rad", p.contact_angle_rad},
+      {"contact_min_area_m2", p.contact_min_area_m2},
+  };
+  if (p.transport_height_m) {
+    j["transport_height_m"] = *p.transport_height_m;
+  }
+  return j;
+}
+
+}  // namespace apo::planner

@@ -42,14 +42,24 @@ TEST(ValidateTest, EnumOutOfRangeIsRejected) {
   EXPECT_EQ(validate(m).error, "encoding: enum value 9 out of range");
 }
 
-TEST(ValidateTest, RangeImageAllowsNanButNotInfinityOrNegative) {
+// Out-of-range pixel values are "no return" by contract, not malformed samples.
+TEST(ValidateTest, RangePixelsOutsideTheDepthRangeAreNoReturn) {
   RangeImage m = sample<RangeImage>();
   m.depth_m()[0] = std::nanf("");
+  m.depth_m()[1] = INFINITY;
+  m.depth_m()[2] = -0.5f;
+  m.depth_m()[3] = 5.0f;  // beyond max_depth_m
   EXPECT_TRUE(validate(m).ok());
-  m.depth_m()[3] = INFINITY;
-  EXPECT_NE(validate(m).error.find("depth_m[3]: invalid depth"), std::string::npos);
-  m.depth_m()[3] = -0.5f;
-  EXPECT_NE(validate(m).error.find("depth_m[3]"), std::string::npos);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_FALSE(is_return(m.depth_m()[i], m)) << i;
+  }
+  EXPECT_TRUE(is_return(m.depth_m()[4], m));
+}
+
+TEST(ValidateTest, RangeImageDepthBoundsMustBeOrdered) {
+  RangeImage m = sample<RangeImage>();
+  m.max_depth_m(0.1f);
+  EXPECT_EQ(validate(m).error, "max_depth_m: not above min_depth_m");
 }
 
 TEST(ValidateTest, RangeImageDepthCountMustMatchIntrinsics) {

@@ -9,3 +9,12 @@ target_link_libraries(relation_bench PRIVATE apo::relation_classifier_core bench
 # dds_bench: wrapper vs raw Fast DDS latency (64 B, 1.2 MB); 1.2 MB range images at 30 Hz.
 add_executable(dds_bench dds_bench.cpp)
 target_link_libraries(dds_bench PRIVATE apo::dds apo_warnings)
+
+# contacts_bench: contact extraction + classification on the paper's scenes; broadphase vs all face
+# pairs in an environment of 1,000 objects.
+add_executable(contacts_bench contacts_bench.cpp)
+target_include_directories(contacts_bench PRIVATE
+  ${PROJECT_SOURCE_DIR}/services/relation_classifier/test)
+target_compile_definitions(contacts_bench PRIVATE APO_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(contacts_bench PRIVATE apo::relation_classifier_core benchmark::benchmark
+  apo_warnings)

@@ -124,7 +124,7 @@ Stats stats(std::vector<double> half_rtt_us) {
   return {half_rtt_us[half_rtt_us.size() / 2], half_rtt_us[half_rtt_us.size() * 9 / 10]};
 }
 
-Stats ping_wrapped(int domain_id, const msg::RangeImage& sample, int rounds) {
+std::vector<double> ping_wrapped(int domain_id, const msg::RangeImage& sample, int rounds) {
   dds::Participant p("bench-ping", {.domain_id = domain_id});
   dds::Writer<msg::RangeImage> out(p, kPing);
   dds::Reader<msg::RangeImage> in(p, kPong);
@@ -143,10 +143,10 @@ Stats ping_wrapped(int domain_id, const msg::RangeImage& sample, int rounds) {
       times.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / 2);
     }
   }
-  return stats(times);
+  return times;
 }
 
-Stats ping_raw(int domain_id, const msg::RangeImage& sample, int rounds) {
+std::vector<double> ping_raw(int domain_id, const msg::RangeImage& sample, int rounds) {
   dds::Participant p("bench-ping-raw", {.domain_id = domain_id});
   RawEndpoints e(p, kPong, kPing);
   fdds::WaitSet ws;
@@ -180,7 +180,7 @@ Stats ping_raw(int domain_id, const msg::RangeImage& sample, int rounds) {
       times.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / 2);
     }
   }
-  return stats(times);
+  return times;
 }
 
 int latency(int rounds) {
@@ -194,26 +194,32 @@ int latency(int rounds) {
   std::printf("half round-trip latency over shared memory, reliable, synchronous writer\n");
   std::printf("%-8s %-10s %12s %12s\n", "payload", "api", "median us", "p90 us");
   bool ok = true;
+  constexpr int kRepetitions = 5;
   for (const Case& c : cases) {
-    double raw_sum = 0;
-    double wrapped_sum = 0;
-    for (int rep = 0; rep < 3; ++rep) {  // interleaved repetitions against drift
+    // Interleaved repetitions against drift; the verdict compares the pooled medians.
+    std::vector<double> raw_all;
+    std::vector<double> wrapped_all;
+    for (int rep = 0; rep < kRepetitions; ++rep) {
       const int d = domain();
       pid_t peer = spawn("echo-raw", d);
-      const Stats raw = ping_raw(d, c.sample, c.rounds);
+      const std::vector<double> raw = ping_raw(d, c.sample, c.rounds);
       end(peer);
       peer = spawn("echo-wrapped", d);
-      const Stats wrapped = ping_wrapped(d, c.sample, c.rounds);
+      const std::vector<double> wrapped = ping_wrapped(d, c.sample, c.rounds);
       end(peer);
-      std::printf("%-8s %-10s %12.1f %12.1f\n", c.name, "raw", raw.median_us, raw.p90_us);
-      std::printf("%-8s %-10s %12.1f %12.1f\n", c.name, "apo::dds", wrapped.median_us,
-                  wrapped.p90_us);
-      raw_sum += raw.median_us;
-      wrapped_sum += wrapped.median_us;
+      const Stats r = stats(raw);
+      const Stats w = stats(wrapped);
+      std::printf("%-8s %-10s %12.1f %12.1f\n", c.name, "raw", r.median_us, r.p90_us);
+      std::printf("%-8s %-10s %12.1f %12.1f\n", c.name, "apo::dds", w.median_us, w.p90_us);
+      raw_all.insert(raw_all.end(), raw.begin(), raw.end());
+      wrapped_all.insert(wrapped_all.end(), wrapped.begin(), wrapped.end());
     }
-    const double overhead = wrapped_sum / raw_sum - 1.0;
-    std::printf("%-8s wrapper overhead on the median: %+.1f%% (target <= 10%%)\n", c.name,
-                overhead * 100);
+    const Stats r = stats(raw_all);
+    const Stats w = stats(wrapped_all);
+    const double overhead = w.median_us / r.median_us - 1.0;
+    std::printf("%-8s pooled medians: raw %.1f us, apo::dds %.1f us: wrapper overhead %+.1f%% "
+                "(target <= 10%%)\n",
+                c.name, r.median_us, w.median_us, overhead * 100);
     ok = ok && overhead <= 0.10;
   }
   return ok ? 0 : 1;

@@ -47,4 +47,10 @@ Validation validate(const ExecutionResult& m);
 Validation validate(const ServiceStatus& m);
 Validation validate(const Pose& m);
 
+/// True if a range pixel holds a return: a depth within [min_depth_m, max_depth_m]. NaN, +-inf
+/// and negative values are "no return" by contract; validate() does not scan pixels.
+inline bool is_return(float depth_m, const RangeImage& m) {
+  return depth_m >= m.min_depth_m() && depth_m <= m.max_depth_m();
+}
+
 }  // namespace apo::msg

@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "apo/launch/launch.hpp"
+#include "apo/relation_classifier/classify_command.hpp"
 #include "commands.hpp"
 
 namespace {
@@ -15,6 +16,7 @@ constexpr const char* kUsage =
     "  launch FILE            start the services of a launch file (deploy/launch/*.json)\n"
     "  topic list|echo|hz|pub inspect and inject traffic on the pipeline's topics\n"
     "  status                 live services and their counters, from their heartbeats\n"
+    "  classify FILE|-        the assembly relation of a world model or of contact normals\n"
     "Every command takes --domain N and --profile FILE (or $APO_DOMAIN_ID, "
     "$APO_FASTDDS_PROFILE).\n";
 
@@ -36,6 +38,9 @@ int main(int argc, char** argv) {
   }
   if (command == "launch") {
     return apo::launch::main(argc - 1, argv + 1);
+  }
+  if (command == "classify") {
+    return apo::relation_classifier::classify_command(argc - 1, argv + 1);
   }
   if (command == "demo") {
     return apo::cli::demo_command(argc - 1, argv + 1);

@@ -1,6 +1,10 @@
 // Contact extraction plus classification (services/relation_classifier) on the paper's scenes,
 // and the broadphase against testing every face pair in an environment of 1,000 objects, in the
 // same run. Targets: at most 100 us per paper scene; the broadphase at least 20x faster.
+//
+// Recorded on the 2-core build machine (shared), RelWithDebInfo, CPU time: contacts + relation
+// 1.8-7.7 us per paper scene; the whole transition (scene, penetration check, contacts, simulated
+// disassembly) 11-130 us; 1,000 objects: broadphase 4.5 us vs 950 us for all face pairs (~200x).
 
 #include <random>
 #include <string>
@@ -14,25 +18,41 @@
 
 namespace {
 
-using namespace apo;
-using namespace apo::relation_classifier;
-using namespace apo::relation_classifier::testing;
+using apo::Pose;
+using apo::WorldModel;
+using apo::relation_classifier::ContactShape;
+using apo::relation_classifier::Environment;
+using apo::relation_classifier::EnvironmentObject;
+using apo::relation_classifier::find_contacts;
+using apo::relation_classifier::find_contacts_brute_force;
+using apo::relation_classifier::identify_transition;
+using apo::relation_classifier::make_scene;
+using apo::relation_classifier::relation_state;
+using apo::relation_classifier::Scene;
+using apo::relation_classifier::testing::at;
+using apo::relation_classifier::testing::kPi;
+using apo::relation_classifier::testing::shapes;
+using apo::relation_classifier::testing::workcell;
+namespace scenes = apo::relation_classifier::testing;
 
 struct Named {
   const char* name;
   WorldModel (*make)();
 };
 
-const Named kScenes[] = {
-    {"castle_on_table_A", castle_on_table},           {"block_on_castle_A", block_on_castle},
-    {"stick_into_block_E", stick_into_block},         {"block_in_corner_C", block_in_corner},
-    {"blind_hole_H", stick_into_blind_hole},          {"three_walls_F", block_in_three_wall_corner},
-    {"slot_with_end_G", block_in_slot_with_end_wall},
+constexpr Named kScenes[] = {
+    {"castle_on_table_A", scenes::castle_on_table},
+    {"block_on_castle_A", scenes::block_on_castle},
+    {"stick_into_block_E", scenes::stick_into_block},
+    {"block_in_corner_C", scenes::block_in_corner},
+    {"blind_hole_H", scenes::stick_into_blind_hole},
+    {"three_walls_F", scenes::block_in_three_wall_corner},
+    {"slot_with_end_G", scenes::block_in_slot_with_end_wall},
 };
 
 // Contacts and relation of the manipulated object (the scene's environment is built outside the
 // timed loop: it is made once per world model).
-void BM_ContactsAndRelation(benchmark::State& state) {
+void bm_contacts_and_relation(benchmark::State& state) {
   const WorldModel w = kScenes[state.range(0)].make();
   const Scene scene = make_scene(w, *w.manipulated_instance_id, shapes());
   state.SetLabel(kScenes[state.range(0)].name);
@@ -41,19 +61,19 @@ void BM_ContactsAndRelation(benchmark::State& state) {
         relation_state(find_contacts(*scene.shape, scene.X_WO, scene.environment)));
   }
 }
-BENCHMARK(BM_ContactsAndRelation)
+BENCHMARK(bm_contacts_and_relation)
     ->DenseRange(0, std::size(kScenes) - 1)
     ->Unit(benchmark::kMicrosecond);
 
 // The whole transition (scene construction, penetration check, contacts, disassembly simulation).
-void BM_Transition(benchmark::State& state) {
+void bm_transition(benchmark::State& state) {
   const WorldModel w = kScenes[state.range(0)].make();
   state.SetLabel(kScenes[state.range(0)].name);
   for (auto _ : state) {
     benchmark::DoNotOptimize(identify_transition(nullptr, w, shapes(), &workcell()));
   }
 }
-BENCHMARK(BM_Transition)->DenseRange(0, std::size(kScenes) - 1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(bm_transition)->DenseRange(0, std::size(kScenes) - 1)->Unit(benchmark::kMicrosecond);
 
 // 1,000 castles, blocks and sticks scattered over a 4 x 4 m floor, the manipulated block in a
 // corner made of the table and a castle in the middle.
@@ -90,21 +110,21 @@ const LargeScene& large_scene() {
   return scene;
 }
 
-void BM_Environment1000_Broadphase(benchmark::State& state) {
+void bm_environment_1000_broadphase(benchmark::State& state) {
   const LargeScene& s = large_scene();
   for (auto _ : state) {
     benchmark::DoNotOptimize(find_contacts(*s.block, s.X_WO, s.environment));
   }
 }
-BENCHMARK(BM_Environment1000_Broadphase)->Unit(benchmark::kMicrosecond);
+BENCHMARK(bm_environment_1000_broadphase)->Unit(benchmark::kMicrosecond);
 
-void BM_Environment1000_AllFacePairs(benchmark::State& state) {
+void bm_environment_1000_all_face_pairs(benchmark::State& state) {
   const LargeScene& s = large_scene();
   for (auto _ : state) {
     benchmark::DoNotOptimize(find_contacts_brute_force(*s.block, s.X_WO, s.environment));
   }
 }
-BENCHMARK(BM_Environment1000_AllFacePairs)->Unit(benchmark::kMicrosecond);
+BENCHMARK(bm_environment_1000_all_face_pairs)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -288,7 +288,8 @@ int Environment::build(int first, int count) {
   AlignedBox3d box;
   AlignedBox3d centres;
   for (int i = first; i < first + count; ++i) {
-    const AlignedBox3d& b = placed_[static_cast<std::size_t>(order_[static_cast<std::size_t>(i)])].box_W;
+    const AlignedBox3d& b =
+        placed_[static_cast<std::size_t>(order_[static_cast<std::size_t>(i)])].box_W;
     box.extend(b);
     centres.extend(b.center());
   }
@@ -372,8 +373,7 @@ std::vector<ContactPair> find_contacts(const ContactShape& manipulated, const Po
 }
 
 std::vector<ContactPair> find_contacts_brute_force(const ContactShape& manipulated,
-                                                   const Pose& X_WO,
-                                                   const Environment& environment,
+                                                   const Pose& X_WO, const Environment& environment,
                                                    const ContactParams& params) {
   check_params(params);
   std::vector<ContactPair> contacts;
@@ -432,8 +432,7 @@ double projected_overlap_area(const ContactShape& manipulated, const Pose& X_WO,
   const FacePolygon& e = environment.face(environment_index, environment_face);
   const PlaneFrame frame = detail::plane_frame(e);
   Scratch scratch;
-  detail::project_triangles(m, manipulated.triangles(manipulated_face), frame,
-                            scratch.manipulated);
+  detail::project_triangles(m, manipulated.triangles(manipulated_face), frame, scratch.manipulated);
   detail::project_triangles(
       e, environment.object(environment_index).shape->triangles(environment_face), frame,
       scratch.environment);

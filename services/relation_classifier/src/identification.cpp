@@ -55,14 +55,6 @@ Pose translated(const Pose& X, const Vector3d& t) {
   return moved;
 }
 
-double total_area(const std::vector<ContactPair>& contacts) {
-  double area = 0.0;
-  for (const ContactPair& c : contacts) {
-    area += c.overlap_area_m2;
-  }
-  return area;
-}
-
 // The interval of t for which t d lies in the interior of the convex counter-clockwise polygon
 // `hull`; empty (lo >= hi) if none.
 std::pair<double, double> ray_interval(const Polygon2& hull, const Vector2d& d) {
@@ -89,11 +81,13 @@ std::pair<double, double> ray_interval(const Polygon2& hull, const Vector2d& d) 
   return {lo, hi};
 }
 
-// Ranks a candidate motion by criterion 3 of Sec. III-C and the tie-breaks after it.
+// Ranks a candidate motion by criterion 3 of Sec. III-C (what it keeps of the contacts it started
+// with) and the tie-breaks after it. Contacts the motion makes on the way do not count as kept.
 struct Score {
   std::size_t directions = 0;
   double area_m2 = 0.0;
   std::size_t pairs = 0;
+  std::size_t new_pairs = 0;
   double travel_m = 0.0;
 
   // True if this keeps strictly more than `other` (or travels less for the same contacts).
@@ -107,6 +101,9 @@ struct Score {
     }
     if (pairs != other.pairs) {
       return pairs > other.pairs;
+    }
+    if (new_pairs != other.new_pairs) {
+      return new_pairs < other.new_pairs;
     }
     return travel_m < other.travel_m - kLengthEpsilon;
   }
@@ -127,12 +124,22 @@ class Simulator {
         sin_angle_(std::sin(params.classifier.angle_tolerance_rad)),
         opposite_cosine_(std::cos(params.contacts.angle_tolerance_rad)) {}
 
-  // The best motion out of `state` at X, or nullopt.
-  std::optional<Candidate> next(const RelationState& state, const Pose& X) const {
+  using Stop = std::function<bool(const RelationState&, const Pose&)>;
+
+  // The best motion out of `state` at X, or nullopt. A candidate that reaches a state `stop`
+  // accepts (the observed pre relation) wins over the others of its criterion.
+  std::optional<Candidate> next(const RelationState& state, const Pose& X, const Stop& stop) const {
     std::optional<Candidate> best;
+    bool best_stops = false;
     const auto consider = [&](std::optional<Candidate> c) {
-      if (c && (!best || c->score.better_than(best->score))) {
+      if (!c) {
+        return;
+      }
+      const bool stops = stop && stop(c->state, c->X_WO);
+      if (!best || (stops && !best_stops) ||
+          (stops == best_stops && c->score.better_than(best->score))) {
         best = std::move(c);
+        best_stops = stops;
       }
     };
     // Criterion 1: direct detach motions.
@@ -183,7 +190,11 @@ class Simulator {
     if (block <= travel) {
       return std::nullopt;
     }
-    return finish(d, X, travel, kept, keys_of(state.contacts), kept);
+    std::set<ContactKey> broken = keys_of(state.contacts);
+    for (const ContactPair& c : kept) {
+      broken.erase(key_of(c));
+    }
+    return finish(d, X, travel, kept, broken);
   }
 
   std::optional<Candidate> lateral(const RelationState& state, const Pose& X,
@@ -219,29 +230,28 @@ class Simulator {
         next_break = std::min(next_break, t);
       }
     }
-    const double block = block_distance(X, d, group_end + params_.path.lateral_margin_m + tolerance);
+    const double block =
+        block_distance(X, d, group_end + params_.path.lateral_margin_m + tolerance);
     if (block <= group_end + kLengthEpsilon) {
       return std::nullopt;
     }
     const double next_event = std::min(next_break, block);
     const double travel =
         group_end + std::min(params_.path.lateral_margin_m, 0.5 * (next_event - group_end));
-    return finish(d, X, travel, kept, {}, {});
+    return finish(d, X, travel, kept, {});
   }
 
   // Moves the object by travel along d and builds the candidate: the tracked contacts that still
   // overlap (their planes slide along each other), plus the contacts found at the new pose,
-  // minus `broken`.
-  std::optional<Candidate> finish(const Vector3d& d, const Pose& X, double travel,
-                                  const std::vector<ContactPair>& tracked,
-                                  std::set<ContactKey> broken,
-                                  const std::vector<ContactPair>& keep_out_of_broken) const {
-    for (const ContactPair& c : keep_out_of_broken) {
-      broken.erase(key_of(c));
-    }
+  // except the `broken` ones.
+  Candidate finish(const Vector3d& d, const Pose& X, double travel,
+                   const std::vector<ContactPair>& tracked,
+                   const std::set<ContactKey>& broken) const {
     const Pose moved = translated(X, travel * d);
     std::vector<ContactPair> contacts;
     std::set<ContactKey> seen;
+    std::vector<Vector3d> kept_normals;
+    double kept_area = 0.0;
     for (ContactPair c : tracked) {
       const int index = scene_.environment.find(c.environment_instance_id);
       c.overlap_area_m2 =
@@ -249,9 +259,12 @@ class Simulator {
                                  static_cast<std::size_t>(index), c.environment_face);
       if (c.overlap_area_m2 > params_.contacts.min_overlap_area_m2) {
         seen.insert(key_of(c));
+        kept_normals.push_back(c.normal_W);
+        kept_area += c.overlap_area_m2;
         contacts.push_back(std::move(c));
       }
     }
+    const std::size_t kept_pairs = contacts.size();
     for (ContactPair& c :
          find_contacts(*scene_.shape, moved, scene_.environment, params_.contacts)) {
       const ContactKey key = key_of(c);
@@ -260,31 +273,22 @@ class Simulator {
         contacts.push_back(std::move(c));
       }
     }
-    std::sort(contacts.begin(), contacts.end(), [&](const ContactPair& a, const ContactPair& b) {
-      return std::make_tuple(scene_.environment.find(a.environment_instance_id),
-                             a.manipulated_face, a.environment_face) <
-             std::make_tuple(scene_.environment.find(b.environment_instance_id),
-                             b.manipulated_face, b.environment_face);
-    });
+    const auto order = [&](const ContactPair& c) {
+      return std::make_tuple(scene_.environment.find(c.environment_instance_id), c.manipulated_face,
+                             c.environment_face);
+    };
+    std::sort(contacts.begin(), contacts.end(),
+              [&](const ContactPair& a, const ContactPair& b) { return order(a) < order(b); });
     Candidate candidate;
     candidate.direction = d;
     candidate.X_WO = moved;
-    candidate.state = relation_state(std::move(contacts), params_.classifier);
-    candidate.score = {.directions = candidate.state.region.maintaining.size() == 3
-                                         ? 0
-                                         : classify_directions(candidate.state),
-                       .area_m2 = total_area(candidate.state.contacts),
-                       .pairs = candidate.state.contacts.size(),
+    candidate.score = {.directions = classify(kept_normals, params_.classifier).directions.size(),
+                       .area_m2 = kept_area,
+                       .pairs = kept_pairs,
+                       .new_pairs = contacts.size() - kept_pairs,
                        .travel_m = travel};
+    candidate.state = relation_state(std::move(contacts), params_.classifier);
     return candidate;
-  }
-
-  std::size_t classify_directions(const RelationState& state) const {
-    std::vector<Vector3d> normals;
-    for (const ContactPair& c : state.contacts) {
-      normals.push_back(c.normal_W);
-    }
-    return classify(normals, params_.classifier).directions.size();
   }
 
   // How far the object moves along d before contact c no longer overlaps with positive area:
@@ -299,11 +303,10 @@ class Simulator {
     std::vector<Triangle2> mt;
     std::vector<Triangle2> et;
     detail::project_triangles(m, scene_.shape->triangles(c.manipulated_face), frame, mt);
-    detail::project_triangles(
-        e,
-        scene_.environment.object(static_cast<std::size_t>(index))
-            .shape->triangles(c.environment_face),
-        frame, et);
+    detail::project_triangles(e,
+                              scene_.environment.object(static_cast<std::size_t>(index))
+                                  .shape->triangles(c.environment_face),
+                              frame, et);
     const Vector2d d2 = frame.project_direction(d);
     if (d2.norm() < 1e-12) {
       return kInfinity;
@@ -397,8 +400,9 @@ class Simulator {
   }
 
   // Candidate directions of lateral motions: both ways along a maintaining line; in a
-  // maintaining plane, its basis and the in-plane directions of the contact faces' edges and
-  // their perpendiculars (the ways a face boundary can be crossed soonest).
+  // maintaining plane, the in-plane directions of the contact faces' edges and their
+  // perpendiculars (the ways a face boundary is crossed soonest; they turn with the scene, unlike
+  // an arbitrary basis of the plane, which is only the fallback).
   std::vector<Vector3d> lateral_directions(const RelationState& state, const Pose& X) const {
     std::vector<Vector3d> directions;
     const auto add = [&](const Vector3d& d) {
@@ -417,10 +421,6 @@ class Simulator {
       const Vector3d u = maintaining[0];
       const Vector3d v = maintaining[1];
       const Vector3d n = u.cross(v).normalized();
-      for (const Vector3d& b : {u, v}) {
-        add(b);
-        add(-b);
-      }
       const auto add_edges = [&](const std::vector<Vector3d>& loop) {
         for (std::size_t i = 0; i < loop.size(); ++i) {
           Vector3d edge = loop[(i + 1) % loop.size()] - loop[i];
@@ -441,6 +441,12 @@ class Simulator {
         const int index = scene_.environment.find(c.environment_instance_id);
         add_edges(scene_.environment.face(static_cast<std::size_t>(index), c.environment_face)
                       .vertices_W);
+      }
+      if (directions.empty()) {
+        for (const Vector3d& b : {u, v}) {
+          add(b);
+          add(-b);
+        }
       }
       return directions;
     }
@@ -499,6 +505,16 @@ const PlacedObject* start_place(const Workcell* workcell, const std::string& ins
   return nullptr;
 }
 
+// identify_relation with the world model named in its errors.
+RelationState relation_in(const Scene& scene, const IdentificationParams& params,
+                          const std::string& what) {
+  try {
+    return identify_relation(scene, params);
+  } catch (const InputError& e) {
+    throw InputError(what + ": " + e.what());
+  }
+}
+
 void check_params(const IdentificationParams& params) {
   const PathParams& p = params.path;
   if (!(p.detach_distance_m > 0.0) || !(p.lateral_margin_m > 0.0) ||
@@ -554,26 +570,25 @@ RelationState relation_state(std::vector<ContactPair> contacts, const Classifier
 }
 
 RelationState identify_relation(const Scene& scene, const IdentificationParams& params) {
-  if (const auto penetration =
-          find_penetration(*scene.shape, scene.X_WO, scene.environment,
-                           params.contacts.distance_tolerance_m)) {
+  if (const auto penetration = find_penetration(*scene.shape, scene.X_WO, scene.environment,
+                                                params.contacts.distance_tolerance_m)) {
     throw InputError("'" + scene.instance_id + "' " + *penetration);
   }
   return relation_state(find_contacts(*scene.shape, scene.X_WO, scene.environment, params.contacts),
                         params.classifier);
 }
 
-Disassembly simulate_disassembly(const Scene& scene, const RelationState& initial,
-                                 const IdentificationParams& params,
-                                 const std::function<bool(const RelationState&, const Pose&)>& stop) {
+Disassembly simulate_disassembly(
+    const Scene& scene, const RelationState& initial, const IdentificationParams& params,
+    const std::function<bool(const RelationState&, const Pose&)>& stop) {
   check_params(params);
   const Simulator simulator(scene, params);
   Disassembly result;
   result.steps.push_back({initial, scene.X_WO, Vector3d::Zero()});
   RelationState state = initial;
-  Pose X = scene.X_WO;
+  Pose X_WO = scene.X_WO;
   for (int move = 0;; ++move) {
-    if (stop && stop(state, X)) {
+    if (stop && stop(state, X_WO)) {
       result.end = DisassemblyEnd::kStopped;
       return result;
     }
@@ -585,7 +600,7 @@ Disassembly simulate_disassembly(const Scene& scene, const RelationState& initia
       result.reason = "no free space after " + std::to_string(move) + " motions";
       return result;
     }
-    std::optional<Candidate> best = simulator.next(state, X);
+    std::optional<Candidate> best = simulator.next(state, X_WO, stop);
     if (!best) {
       result.reason = std::string("no translation out of relation ") + to_letter(state.relation) +
                       " breaks a contact without running into the environment";
@@ -596,7 +611,7 @@ Disassembly simulate_disassembly(const Scene& scene, const RelationState& initia
       result.steps.push_back({best->state, best->X_WO, Vector3d::Zero()});
     }
     state = std::move(best->state);
-    X = best->X_WO;
+    X_WO = best->X_WO;
   }
 }
 
@@ -615,7 +630,7 @@ Transition identify_transition(const WorldModel* pre, const WorldModel& post,
   t.manipulated_instance_id = id;
   t.model_id = post_scene.model_id;
   t.X_WO_post = post_scene.X_WO;
-  t.post = identify_relation(post_scene, params);
+  t.post = relation_in(post_scene, params, "post world model");
 
   // Where the object was before.
   std::optional<Scene> pre_scene;
@@ -630,21 +645,13 @@ Transition identify_transition(const WorldModel* pre, const WorldModel& post,
   }
   if (pre_scene) {
     t.X_WO_pre = pre_scene->X_WO;
-    t.pre = identify_relation(*pre_scene, params);
+    t.pre = relation_in(*pre_scene, params, "pre world model");
     const bool at_warehouse =
         workcell != nullptr &&
         std::any_of(t.pre.contacts.begin(), t.pre.contacts.end(), [&](const ContactPair& c) {
           return c.environment_instance_id == workcell->warehouse_instance_id;
         });
     t.pre_in_scene = !at_warehouse;
-  } else {
-    const PlacedObject* start = start_place(workcell, id, post_scene.model_id);
-    if (start == nullptr) {
-      throw InputError("'" + id + "' is not in the pre world model and the workcell has no " +
-                       "start place for it (model '" + post_scene.model_id + "')");
-    }
-    t.X_WO_pre = start->X_WO;
-    t.pre_in_scene = false;
   }
   if (!t.pre_in_scene) {
     t.pre = relation_state({}, params.classifier);
@@ -653,6 +660,15 @@ Transition identify_transition(const WorldModel* pre, const WorldModel& post,
       throw PathError("cannot disassemble '" + id + "' from its post configuration: " + d.reason);
     }
     t.path = reversed_path(d, 0, d.steps.size() - 1);
+    if (!pre_scene) {
+      const PlacedObject* start = start_place(workcell, id, post_scene.model_id);
+      if (start == nullptr) {
+        throw PathError("cannot tell where '" + id + "' came from: it is not in the pre world " +
+                        "model and the workcell has no start place for it (model '" +
+                        post_scene.model_id + "')");
+      }
+      t.X_WO_pre = start->X_WO;
+    }
     return t;
   }
 

@@ -118,8 +118,7 @@ std::vector<std::array<int, 3>> triangulate(std::span<const Vector2d> polygon) {
   return triangles;
 }
 
-void clip_convex(std::span<const Vector2d> subject, std::span<const Vector2d> clip,
-                 Polygon2& out) {
+void clip_convex(std::span<const Vector2d> subject, std::span<const Vector2d> clip, Polygon2& out) {
   out.assign(subject.begin(), subject.end());
   Polygon2 input;
   const std::size_t n = clip.size();

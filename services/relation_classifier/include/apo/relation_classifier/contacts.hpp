@@ -129,8 +129,7 @@ std::vector<ContactPair> find_contacts(const ContactShape& manipulated, const Po
 /// As find_contacts, testing every face pair of every object (no culling): the reference for
 /// tests and the baseline of the benchmark.
 std::vector<ContactPair> find_contacts_brute_force(const ContactShape& manipulated,
-                                                   const Pose& X_WO,
-                                                   const Environment& environment,
+                                                   const Pose& X_WO, const Environment& environment,
                                                    const ContactParams& params = {});
 
 /// A description of the deepest interpenetration deeper than `tolerance_m` between the

@@ -30,8 +30,8 @@ class InputError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-/// The disassembly could not be simulated to free space (e.g. relation I admits no translation),
-/// so no assembly path exists by translations.
+/// No path can be given: the disassembly could not be simulated to free space (e.g. relation I
+/// admits no translation), or the object's start place is unknown.
 class PathError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -118,7 +118,8 @@ struct Disassembly {
 /// along the axis end (the vertex projection of Sec. IV-D): all at once gives S directly (the
 /// stick: S-to-E), otherwise an intermediate relation. Repeats until S, until `stop` (if given)
 /// accepts a state, or until stuck. Every state reached, also those that keep the relation, is
-/// passed to `stop`.
+/// passed to `stop`; among the candidates of one criterion, one that `stop` accepts is taken
+/// first (the observed pre relation decides between equally good motions).
 Disassembly simulate_disassembly(
     const Scene& scene, const RelationState& initial, const IdentificationParams& params = {},
     const std::function<bool(const RelationState&, const Pose&)>& stop = {});
@@ -140,9 +141,10 @@ Disassembly simulate_disassembly(
 /// else [pre, post] (a lateral move). Otherwise the pre configuration's own disassembly comes
 /// first: [pre, ..., S, S, ..., post], two consecutive S steps being a transport through free
 /// space.
-/// @throws InputError for an invalid world model (see make_scene, identify_relation), a post
-/// without a manipulated object, or an object neither in the pre scene nor in the workcell.
-/// @throws PathError if a disassembly gets stuck.
+/// @throws InputError for an invalid world model (see make_scene, identify_relation) or a post
+/// without a manipulated object.
+/// @throws PathError if a disassembly gets stuck, or the object is neither in the pre scene nor
+/// among the workcell's start objects.
 Transition identify_transition(const WorldModel* pre, const WorldModel& post,
                                const ShapeLibrary& shapes, const Workcell* workcell,
                                const IdentificationParams& params = {});

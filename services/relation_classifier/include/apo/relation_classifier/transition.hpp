@@ -17,9 +17,9 @@ namespace apo::relation_classifier {
 /// A face of the manipulated object lying on a face of an environmental object: same plane,
 /// opposite normals, overlap with positive area.
 struct ContactPair {
-  int manipulated_face = 0;             // face index in the manipulated object's model
+  int manipulated_face = 0;  // face index in the manipulated object's model
   std::string environment_instance_id;
-  int environment_face = 0;             // face index in the environment object's model
+  int environment_face = 0;  // face index in the environment object's model
   Eigen::Vector3d normal_W = Eigen::Vector3d::UnitZ();  // environment -> manipulated object
   double overlap_area_m2 = 0.0;
 };
@@ -45,11 +45,11 @@ struct PathStep {
 struct Transition {
   std::string manipulated_instance_id;
   std::string model_id;
-  Pose X_WO_pre = Pose::Identity();   // before the task (its a priori start place if it came
-                                      // from the warehouse table)
+  Pose X_WO_pre = Pose::Identity();  // before the task (its a priori start place if it came
+                                     // from the warehouse table)
   Pose X_WO_post = Pose::Identity();
-  bool pre_in_scene = false;          // false: the object was not in the observed scene
-  RelationState pre;                  // S when the object was not in the scene
+  bool pre_in_scene = false;  // false: the object was not in the observed scene
+  RelationState pre;          // S when the object was not in the scene
   RelationState post;
   /// Assembly order, pre first and post last. E.g. S-to-E for the paper's stick: [S, E]; a block
   /// slid into a corner: [S, A, C] or [A, C]; always at least [post] (pre == post gives one step).

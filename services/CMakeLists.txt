@@ -1,4 +1,5 @@
 # One folder per service: <name>_core (pure), <name>_node (DDS wiring), the executable.
 add_subdirectory(relation_classifier)
+add_subdirectory(planner)
 # The CLI last: it links the stages' offline tools (apo classify, apo plan, apo bag).
 add_subdirectory(cli)

@@ -8,4 +8,5 @@ add_executable(apo
   src/status_command.cpp
   src/topic_command.cpp
 )
-target_link_libraries(apo PRIVATE apo::dds apo_launch apo::relation_classifier_tool apo_warnings)
+target_link_libraries(apo PRIVATE apo::dds apo_launch apo::relation_classifier_tool
+  apo::planner_tool apo_warnings)

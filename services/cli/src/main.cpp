@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "apo/launch/launch.hpp"
+#include "apo/planner/plan_command.hpp"
 #include "apo/relation_classifier/classify_command.hpp"
 #include "commands.hpp"
 
@@ -17,6 +18,7 @@ constexpr const char* kUsage =
     "  topic list|echo|hz|pub inspect and inject traffic on the pipeline's topics\n"
     "  status                 live services and their counters, from their heartbeats\n"
     "  classify FILE|-        the assembly relation of a world model or of contact normals\n"
+    "  plan --pre F --post F  the robot program for the task between two world models\n"
     "Every command takes --domain N and --profile FILE (or $APO_DOMAIN_ID, "
     "$APO_FASTDDS_PROFILE).\n";
 
@@ -41,6 +43,9 @@ int main(int argc, char** argv) {
   }
   if (command == "classify") {
     return apo::relation_classifier::classify_command(argc - 1, argv + 1);
+  }
+  if (command == "plan") {
+    return apo::planner::plan_command(argc - 1, argv + 1);
   }
   if (command == "demo") {
     return apo::cli::demo_command(argc - 1, argv + 1);

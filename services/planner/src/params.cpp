@@ -1,7 +1,5 @@
 #include "apo/planner/params.hpp"
 
-#include <cmath>
-
 #include "apo/common/params.hpp"
 
 namespace apo::planner {
@@ -65,6 +63,40 @@ nlohmann::json planner_params_to_json(const PlannerParams& p) {
     j["transport_height_m"] = *p.transport_height_m;
   }
   return j;
+}
+
+std::filesystem::path PlannerConfig::default_model_directory() {
+  return std::filesystem::path(APO_PLANNER_DEPLOY_DIR) / "models";
+}
+
+std::filesystem::path PlannerConfig::default_workcell_file() {
+  return std::filesystem::path(APO_PLANNER_DEPLOY_DIR) / "workcells" / "paper.json";
+}
+
+PlannerConfig planner_config_from_json(const nlohmann::json& j, const std::string& source,
+                                       const std::filesystem::path& base_directory) {
+  PlannerConfig config;
+  ParamReader reader(j, source);
+  const auto read_path = [&](std::string_view key, std::filesystem::path& path) {
+    std::string text;
+    if (reader.read(key, text)) {
+      if (text.empty()) {
+        reader.fail(key, "must not be empty");
+      }
+      path = std::filesystem::path(text);
+      if (path.is_relative()) {
+        path = base_directory / path;
+      }
+      path = path.lexically_normal();
+    }
+  };
+  read_path("model_directory", config.model_directory);
+  read_path("workcell", config.workcell_file);
+  read_non_negative(reader, "pre_world_timeout_s", config.pre_world_timeout_s);
+  ParamReader planner = reader.object("planner");
+  config.planner = read_planner_params(planner);
+  reader.finish();
+  return config;
 }
 
 }  // namespace apo::planner

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -32,7 +33,7 @@ struct PlannerParams {
   /// opposite normals within angle_rad, overlap of at least min_area_m2.
   double contact_distance_m = 1e-3;
   double contact_angle_rad = 2.0 * 3.14159265358979323846 / 180.0;
-  double contact_min_area_m2 = 1e-8;
+  double contact_min_area_m2 = 1e-6;
 };
 
 /// Reads the keys of PlannerParams from `reader`'s object (missing keys keep their defaults) and
@@ -47,5 +48,29 @@ PlannerParams planner_params_from_json(const nlohmann::json& j, const std::strin
 
 /// The JSON object of `params` (transport_height_m only when set).
 nlohmann::json planner_params_to_json(const PlannerParams& params);
+
+/// The apo-planner service's configuration (config/planner.json): where the a priori data is,
+/// how long to wait for a pre world model, and the planner's parameters.
+struct PlannerConfig {
+  /// The object model library; default: the source tree's deploy/models.
+  std::filesystem::path model_directory = default_model_directory();
+  /// The workcell (tables, start places, gripper, transport height); default: the source tree's
+  /// deploy/workcells/paper.json.
+  std::filesystem::path workcell_file = default_workcell_file();
+  /// Plan with the post world as the pre world when no pre world arrived this long after the
+  /// transition [s].
+  double pre_world_timeout_s = 2.0;
+  PlannerParams planner;
+
+  static std::filesystem::path default_model_directory();
+  static std::filesystem::path default_workcell_file();
+};
+
+/// Parses a config document: "model_directory" and "workcell" (paths; relative ones are resolved
+/// against `base_directory`, normally the config file's folder), "pre_world_timeout_s" (>= 0) and
+/// "planner" (an object of PlannerParams keys). Missing keys keep their defaults.
+/// @throws ParamError naming `source` and the key (unknown keys included).
+PlannerConfig planner_config_from_json(const nlohmann::json& j, const std::string& source,
+                                       const std::filesystem::path& base_directory);
 
 }  // namespace apo::planner

@@ -63,7 +63,7 @@ struct TaskPlan {
   std::string manipulated_instance_id;
   std::string model_id;
   Relation goal_relation = Relation::kS;
-  Grasp grasp;  // the chosen candidate grasp; meaningful when status is kOk
+  Grasp grasp;                  // the chosen candidate grasp; meaningful when status is kOk
   std::vector<PlanStep> steps;  // execution order: A-to-S, S-to-S, then the assembly chain
   /// The candidates tried before `grasp` (or all of them when no grasp was found), in model order.
   std::vector<GraspRejection> rejected_grasps;

@@ -9,4 +9,4 @@ add_executable(apo
   src/topic_command.cpp
 )
 target_link_libraries(apo PRIVATE apo::dds apo_launch apo::relation_classifier_tool
-  apo::planner_tool apo_warnings)
+  apo::planner_tool apo::recorder_bag apo_warnings)

@@ -18,3 +18,9 @@ target_include_directories(contacts_bench PRIVATE
 target_compile_definitions(contacts_bench PRIVATE APO_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(contacts_bench PRIVATE apo::relation_classifier_core benchmark::benchmark
   apo_warnings)
+
+# bag_bench: the recorder's CPU while recording 640x480 frames at 30 Hz plus all other topics;
+# a one-minute recording replayed at 10x into readers, counting what is lost.
+add_executable(bag_bench bag_bench.cpp)
+target_link_libraries(bag_bench PRIVATE recorder_node apo_test_support apo_warnings)
+add_dependencies(bag_bench apo-bag)

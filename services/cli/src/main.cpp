@@ -4,6 +4,7 @@
 #include <iostream>
 #include <string_view>
 
+#include "apo/bag/bag.hpp"
 #include "apo/launch/launch.hpp"
 #include "apo/planner/plan_command.hpp"
 #include "apo/relation_classifier/classify_command.hpp"
@@ -19,6 +20,7 @@ constexpr const char* kUsage =
     "  status                 live services and their counters, from their heartbeats\n"
     "  classify FILE|-        the assembly relation of a world model or of contact normals\n"
     "  plan --pre F --post F  the robot program for the task between two world models\n"
+    "  bag record|play|info|reindex|check|cat   record and replay the pipeline's topics (MCAP)\n"
     "Every command takes --domain N and --profile FILE (or $APO_DOMAIN_ID, "
     "$APO_FASTDDS_PROFILE).\n";
 
@@ -46,6 +48,9 @@ int main(int argc, char** argv) {
   }
   if (command == "plan") {
     return apo::planner::plan_command(argc - 1, argv + 1);
+  }
+  if (command == "bag") {
+    return apo::bag::main(argc - 1, argv + 1);
   }
   if (command == "demo") {
     return apo::cli::demo_command(argc - 1, argv + 1);

@@ -1,0 +1,472 @@
+// apo bag across processes (issue 6):
+// - traffic published by `apo topic pub` is recorded by `apo-bag record` as the wire's CDR with
+//   the topics' QoS, and `apo-bag play` replays it into `apo topic echo` with identical payloads;
+// - a recorder killed mid-recording leaves a file readable up to its last chunk, and `reindex`
+//   restores it; truncated, CRC-corrupted and non-MCAP files give clear errors on every verb;
+// - world models recorded around apo-relation-classifier (and apo-planner, when built) and replayed
+//   into fresh ones give the same transitions and plans, payload for payload (the stages are
+//   deterministic).
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "apo/common/model_library.hpp"
+#include "apo/common/workcell.hpp"
+#include "apo/common/world_model.hpp"
+#include "apo/dds/conversions.hpp"
+#include "apo/msg/json.hpp"
+#include "apo/msg/testing/samples.hpp"
+#include "apo/recorder/check.hpp"
+#include "apo/recorder/reader.hpp"
+#include "apo/recorder/writer.hpp"
+#include "conversions.hpp"
+#include "process.hpp"
+
+namespace apo {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::Process;
+using Json = nlohmann::json;
+
+std::string bin(const std::string& name) { return testing::bin_dir() + "/" + name; }
+
+std::map<std::string, std::string> domain_env() {
+  return {{"APO_DOMAIN_ID", std::to_string(testing::test_domain())}};
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string pattern = (std::filesystem::temp_directory_path() / "apo-bag-test-XXXXXX").string();
+    if (mkdtemp(pattern.data()) == nullptr) {
+      throw std::runtime_error("mkdtemp failed");
+    }
+    path_ = pattern;
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  TempDir(TempDir&&) = delete;
+  TempDir& operator=(TempDir&&) = delete;
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(path_ / name) << text;
+    return (path_ / name).string();
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// Polls a file a process is writing (there is nothing else to wait on) until pred holds.
+bool eventually(const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!pred()) {
+    if (std::chrono::steady_clock::now() >= deadline) {
+      return false;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  return true;
+}
+
+// Messages per topic in a file being written (read as a truncated file: up to its last chunk).
+std::map<std::string, std::uint64_t> live_counts(const std::string& path) {
+  std::map<std::string, std::uint64_t> counts;
+  try {
+    const recorder::McapReader reader(path);
+    for (const auto& [id, c] : reader.summary().channels) {
+      const auto it = reader.summary().statistics.channel_message_counts.find(id);
+      counts[c.topic] =
+          it == reader.summary().statistics.channel_message_counts.end() ? 0 : it->second;
+    }
+  } catch (const recorder::McapError&) {
+    // not even the header yet
+  }
+  return counts;
+}
+
+// The decoded messages of `topic`, as JSON.
+std::vector<Json> recorded(const std::string& path, const std::string& topic) {
+  std::vector<Json> out;
+  const recorder::McapReader reader(path);
+  recorder::ReadOptions only;
+  only.topics = std::set<std::string>{topic};
+  reader.read_messages(only, [&](const recorder::MessageView& m) {
+    const auto j = recorder::cdr_to_json(m.schema->name, m.data);
+    EXPECT_TRUE(j.has_value()) << topic;
+    out.push_back(j.value_or(Json()));
+    return true;
+  });
+  return out;
+}
+
+// What `apo topic echo --full` prints, normalized through the message type.
+template <class T>
+Json normalized(const std::string& line) {
+  return msg::to_json(msg::from_json<T>(Json::parse(line)));
+}
+
+TEST(BagTest, RecordsPublishedTrafficAndReplaysItIntoEcho) {
+  TempDir dir;
+  const std::string file = dir / "traffic.mcap";
+  const auto world = msg::testing::sample<msg::WorldModel>();
+  const auto image = msg::testing::sample<msg::Image>();
+  const auto status = msg::testing::sample<msg::ServiceStatus>();
+  const Json world_json = msg::to_json(world);
+  const Json image_json = msg::to_json(image);
+  const Json status_json = msg::to_json(status);
+
+  Process rec({bin("apo-bag"), "record", "apo/world/model", "apo/camera/image", "apo/status", "-o",
+               file, "--chunk-duration", "0.1"},
+              domain_env());
+  ASSERT_TRUE(rec.wait_for_stderr("[info] recording 3 topics", 30s)) << rec.stderr_text();
+  {
+    const auto pub = [&](const std::string& topic, const Json& j, const char* count) {
+      return std::make_unique<Process>(
+          std::vector<std::string>{bin("apo"), "topic", "pub", topic,
+                                   "@" + dir.write(topic.substr(4, 5) + ".json", j.dump()),
+                                   "--count", count, "--rate", "10", "--wait-readers", "1"},
+          domain_env());
+    };
+    auto pub_world = pub("apo/world/model", world_json, "3");
+    auto pub_image = pub("apo/camera/image", image_json, "10");
+    auto pub_status = pub("apo/status", status_json, "3");
+    // Best effort: a frame sent before the recorder's reader knows the writer is lost; the
+    // reliable topics arrive whole.
+    ASSERT_TRUE(eventually(
+        [&] {
+          auto c = live_counts(file);
+          return c["apo/world/model"] == 3 && c["apo/status"] == 3 && c["apo/camera/image"] >= 8;
+        },
+        30s))
+        << rec.stderr_text();
+  }  // the publishers end here
+  rec.signal(SIGINT);
+  ASSERT_EQ(rec.wait(30s), 0) << rec.stderr_text();
+
+  // The file: valid, the wire's CDR with the topics' QoS and times.
+  const recorder::CheckReport check = recorder::check_file(file);
+  ASSERT_TRUE(check.ok()) << check.problems.front();
+  const recorder::McapReader reader(file);
+  const auto& s = reader.summary();
+  for (const auto& [topic, preset, reliability] :
+       {std::tuple{"apo/world/model", "state", "reliable"},
+        std::tuple{"apo/camera/image", "sensor_data", "best_effort"},
+        std::tuple{"apo/status", "status", "reliable"}}) {
+    const recorder::Channel* c = s.channel(topic);
+    ASSERT_NE(c, nullptr) << topic;
+    EXPECT_EQ(c->message_encoding, "cdr");
+    EXPECT_EQ(c->metadata.at("qos_preset"), preset);
+    EXPECT_EQ(c->metadata.at("reliability"), reliability);
+    EXPECT_EQ(s.schema_of(*c)->encoding, "omgidl");
+  }
+  reader.read_messages({}, [&](const recorder::MessageView& m) {
+    EXPECT_LE(m.header.publish_time, m.header.log_time);
+    EXPECT_EQ(m.data[1], 0x01);  // CDR little endian, as on the wire
+    return true;
+  });
+  for (const Json& j : recorded(file, "apo/world/model")) {
+    EXPECT_EQ(j, world_json);
+  }
+  for (const Json& j : recorded(file, "apo/status")) {
+    EXPECT_EQ(j, status_json);
+  }
+  const auto images = recorded(file, "apo/camera/image");
+  for (const Json& j : images) {
+    EXPECT_EQ(j, image_json);
+  }
+
+  // Replay into echo (the publishers are gone: only the player publishes now).
+  Process echo_world(
+      {bin("apo"), "topic", "echo", "apo/world/model", "--full", "--count", "3", "--timeout", "30"},
+      domain_env());
+  Process echo_status(
+      {bin("apo"), "topic", "echo", "apo/status", "--full", "--count", "3", "--timeout", "30"},
+      domain_env());
+  Process echo_image({bin("apo"), "topic", "echo", "apo/camera/image", "--full", "--count", "1",
+                      "--timeout", "30"},
+                     domain_env());
+  Process play({bin("apo-bag"), "play", file, "--wait-for-readers", "1", "--rate", "2"},
+               domain_env());
+  EXPECT_EQ(play.wait(60s), 0) << play.stderr_text();
+  EXPECT_NE(play.stderr_text().find("played " + std::to_string(3 + 3 + images.size())),
+            std::string::npos)
+      << play.stderr_text();
+  for (int i = 0; i < 3; ++i) {
+    const auto line = echo_world.read_line(30s);
+    ASSERT_TRUE(line) << echo_world.stderr_text();
+    EXPECT_EQ(normalized<msg::WorldModel>(*line), world_json);
+  }
+  for (int i = 0; i < 3; ++i) {
+    const auto line = echo_status.read_line(30s);
+    ASSERT_TRUE(line) << echo_status.stderr_text();
+    EXPECT_EQ(normalized<msg::ServiceStatus>(*line), status_json);
+  }
+  const auto line = echo_image.read_line(30s);
+  ASSERT_TRUE(line) << echo_image.stderr_text();
+  EXPECT_EQ(normalized<msg::Image>(*line), image_json);
+}
+
+TEST(BagTest, AKilledRecorderLeavesAReadableFileThatReindexRestores) {
+  TempDir dir;
+  const std::string file = dir / "killed.mcap";
+  Process rec({bin("apo-bag"), "record", "apo/status", "-o", file, "--chunk-duration", "0.1"},
+              domain_env());
+  ASSERT_TRUE(rec.wait_for_stderr("[info] recording", 30s)) << rec.stderr_text();
+  Process pub(
+      {bin("apo"), "topic", "pub", "apo/status",
+       "@" + dir.write("s.json", msg::to_json(msg::testing::sample<msg::ServiceStatus>()).dump()),
+       "--rate", "50", "--wait-readers", "1"},
+      domain_env());
+  ASSERT_TRUE(eventually([&] { return live_counts(file)["apo/status"] >= 10; }, 30s));
+  rec.signal(SIGKILL);  // the crash: no summary, no footer
+  rec.wait(10s);
+
+  Process info({bin("apo-bag"), "info", file, "--json"});
+  ASSERT_EQ(info.wait(30s), 0) << info.stderr_text();
+  const Json j = Json::parse(info.read_line(1s).value_or("{}"));
+  EXPECT_TRUE(j["truncated"].get<bool>());
+  EXPECT_FALSE(j["from_summary"].get<bool>());
+  const std::uint64_t messages = j["messages"];
+  EXPECT_GE(messages, 10u);
+
+  Process reindex({bin("apo-bag"), "reindex", file});
+  ASSERT_EQ(reindex.wait(30s), 0) << reindex.stderr_text();
+  Process check({bin("apo-bag"), "check", file});
+  EXPECT_EQ(check.wait(30s), 0) << check.read_line(1s).value_or("");
+  Process after({bin("apo-bag"), "info", file, "--json"});
+  ASSERT_EQ(after.wait(30s), 0);
+  const Json k = Json::parse(after.read_line(1s).value_or("{}"));
+  EXPECT_FALSE(k["truncated"].get<bool>());
+  EXPECT_TRUE(k["from_summary"].get<bool>());
+  EXPECT_EQ(k["messages"], messages);
+}
+
+// Runs `apo-bag args...`; returns exit code and output (stdout then stderr).
+std::pair<int, std::string> run_bag(const std::vector<std::string>& args) {
+  std::vector<std::string> argv = {bin("apo-bag")};
+  argv.insert(argv.end(), args.begin(), args.end());
+  Process p(argv, domain_env());
+  std::string out;
+  while (const auto line = p.read_line(30s)) {
+    out += *line + "\n";
+  }
+  const int code = p.wait(30s).value_or(-1);
+  return {code, out + p.stderr_text()};
+}
+
+TEST(BagTest, DamagedFilesGiveClearErrorsOnEveryVerb) {
+  TempDir dir;
+  // A recording of 200 status messages in several chunks.
+  const std::string good = dir / "good.mcap";
+  {
+    recorder::WriterOptions options;
+    options.chunk_size = 4096;
+    recorder::McapWriter w(good, options);
+    const auto spec = *recorder::pipeline_topic("apo/status");
+    const auto channel = w.add_channel(w.add_schema(spec.type_name, "omgidl", "module apo {};"),
+                                       spec.name, "cdr", recorder::channel_metadata(spec));
+    const auto bytes = recorder::to_cdr(msg::testing::sample<msg::ServiceStatus>());
+    for (std::uint32_t i = 0; i < 200; ++i) {
+      w.write({channel, i, 1000000u + i * 1000000u, 1000000u + i * 1000000u}, bytes);
+    }
+    w.close();
+  }
+  std::ifstream in(good, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string truncated = dir.write("truncated.mcap", bytes.substr(0, bytes.size() * 2 / 3));
+  std::string flipped = bytes;
+  const std::uint64_t chunk =
+      recorder::McapReader(good).summary().chunk_indexes.front().chunk_start_offset;
+  flipped[chunk + 200] = static_cast<char>(flipped[chunk + 200] ^ 0x40);  // in the first chunk
+  const std::string corrupt = dir.write("corrupt.mcap", flipped);
+  const std::string text = dir.write("notes.txt", "these are not the droids you are looking for\n");
+
+  // Truncated: readable (with a warning) up to its last chunk, and reindex restores it.
+  auto [code, out] = run_bag({"info", truncated});
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("truncated"), std::string::npos) << out;
+  EXPECT_NE(out.find("reindex"), std::string::npos) << out;
+  std::tie(code, out) = run_bag({"check", truncated});
+  EXPECT_EQ(code, 1) << out;
+  std::tie(code, out) = run_bag({"cat", truncated});
+  EXPECT_EQ(code, 0) << out;
+  std::tie(code, out) = run_bag({"reindex", truncated});
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("cut off"), std::string::npos) << out;
+  std::tie(code, out) = run_bag({"check", truncated});
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find(": ok ("), std::string::npos) << out;
+
+  // A CRC mismatch: every verb that reads the chunk says so and fails.
+  std::tie(code, out) = run_bag({"check", corrupt});
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("CRC mismatch"), std::string::npos) << out;
+  std::tie(code, out) = run_bag({"cat", corrupt});
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("CRC mismatch"), std::string::npos) << out;
+  std::tie(code, out) = run_bag({"play", corrupt, "--rate", "100"});
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("CRC mismatch"), std::string::npos) << out;
+
+  // Not MCAP, and no file at all.
+  for (const auto& verb : {"info", "check", "cat", "play", "reindex"}) {
+    std::tie(code, out) = run_bag({verb, text});
+    EXPECT_EQ(code, 1) << verb << ": " << out;
+    EXPECT_NE(out.find("not an MCAP file"), std::string::npos) << verb << ": " << out;
+    std::tie(code, out) = run_bag({verb, dir / "missing.mcap"});
+    EXPECT_EQ(code, 1) << verb << ": " << out;
+    EXPECT_NE(out.find("cannot open"), std::string::npos) << verb << ": " << out;
+  }
+  // Usage errors.
+  EXPECT_EQ(run_bag({"frobnicate"}).first, 2);
+  EXPECT_EQ(run_bag({"play", good, "--rate", "0"}).first, 2);
+  EXPECT_EQ(run_bag({"play", good, "--remap", "nonsense"}).first, 2);
+  EXPECT_EQ(run_bag({"record", "apo/no/such/topic"}).first, 2);
+  EXPECT_EQ(run_bag({"record", "--compression", "gzip"}).first, 2);
+}
+
+#ifdef APO_HAVE_RELATION_CLASSIFIER
+
+std::filesystem::path source_dir() {
+  const char* dir = std::getenv("APO_SOURCE_DIR");
+  return dir != nullptr ? dir : ".";
+}
+
+// Segment 1: the castle from the warehouse onto the work table; segment 2: the block onto the
+// castle (the paper's demonstration; the a priori scene is the pre world of segment 1).
+std::vector<msg::WorldModel> demonstration() {
+  const ModelLibrary models = ModelLibrary::load_directory(source_dir() / "deploy" / "models");
+  const Workcell cell =
+      Workcell::load(source_dir() / "deploy" / "workcells" / "paper.json", models);
+  WorldModel castle = initial_world_model(cell);
+  castle.phase = WorldPhase::kPost;
+  castle.manipulated_instance_id = "castle-1";
+  castle.find("castle-1")->X_WO = make_pose_rpy({0, 0, 0.04}, 0, 0, 0);
+  castle.find("castle-1")->observed = true;
+  WorldModel block = castle;
+  block.segment_id = 2;
+  block.manipulated_instance_id = "block-1";
+  block.find("block-1")->X_WO = make_pose_rpy({0.02, 0, 0.10}, 0, 0, 0);
+  std::vector<msg::WorldModel> out;
+  std::uint64_t stamp = 1'700'000'000'000'000'000ULL;
+  for (const WorldModel& w : {castle, block}) {
+    msg::WorldModel m = dds::to_msg(w);
+    m.header().stamp_ns(stamp += 1'000'000'000ULL);
+    m.header().sequence_number(w.segment_id);
+    out.push_back(m);
+  }
+  return out;
+}
+
+// The stages downstream of the world models: the classifier, and the planner when it is built.
+std::vector<std::unique_ptr<Process>> start_stages() {
+  std::vector<std::unique_ptr<Process>> stages;
+  stages.push_back(std::make_unique<Process>(
+      std::vector<std::string>{bin("apo-relation-classifier")}, domain_env()));
+#ifdef APO_HAVE_PLANNER
+  stages.push_back(
+      std::make_unique<Process>(std::vector<std::string>{bin("apo-planner")}, domain_env()));
+#endif
+  return stages;
+}
+
+void stop_stages(std::vector<std::unique_ptr<Process>>& stages) {
+  for (auto& stage : stages) {
+    stage->signal(SIGTERM);
+    EXPECT_EQ(stage->wait(20s), 0) << stage->stderr_text();
+  }
+}
+
+std::string stages_stderr(const std::vector<std::unique_ptr<Process>>& stages) {
+  std::string text;
+  for (const auto& stage : stages) {
+    text += stage->stderr_text() + "\n";
+  }
+  return text;
+}
+
+TEST(BagTest, ReplayedWorldModelsGiveFreshStagesTheSameTransitionsAndPlans) {
+  TempDir dir;
+  const std::string file = dir / "demo.mcap";
+  const auto worlds = demonstration();
+#ifdef APO_HAVE_PLANNER
+  const bool planner = true;
+#else
+  const bool planner = false;
+#endif
+  std::vector<Json> transitions;
+  std::vector<Json> plans;
+  {
+    // Run 1: the demonstration through the stages, recorded.
+    auto stages = start_stages();
+    Process rec({bin("apo-bag"), "record", "apo/world/model", "apo/relation/transition",
+                 "apo/plan/task_plan", "-o", file, "--chunk-duration", "0.1"},
+                domain_env());
+    ASSERT_TRUE(rec.wait_for_stderr("[info] recording", 30s)) << rec.stderr_text();
+    for (std::size_t i = 0; i < worlds.size(); ++i) {
+      Process pub(
+          {bin("apo"), "topic", "pub", "apo/world/model",
+           "@" + dir.write("w" + std::to_string(i) + ".json", msg::to_json(worlds[i]).dump()),
+           "--once", "--wait-readers", "2"},
+          domain_env());
+      ASSERT_EQ(pub.wait(30s), 0) << pub.stderr_text();
+    }
+    ASSERT_TRUE(eventually(
+        [&] {
+          auto c = live_counts(file);
+          return c["apo/relation/transition"] >= 2 && (!planner || c["apo/plan/task_plan"] >= 2);
+        },
+        60s))
+        << stages_stderr(stages);
+    rec.signal(SIGINT);
+    ASSERT_EQ(rec.wait(30s), 0) << rec.stderr_text();
+    transitions = recorded(file, "apo/relation/transition");
+    plans = recorded(file, "apo/plan/task_plan");
+    ASSERT_EQ(transitions.size(), 2u);
+    ASSERT_EQ(plans.size(), planner ? 2u : 0u);
+    EXPECT_EQ(recorded(file, "apo/world/model").size(), 2u);
+    EXPECT_EQ(transitions[0]["post"]["relation"], "A");
+    stop_stages(stages);
+  }
+  // Run 2: fresh stages fed only the recorded world models.
+  auto stages = start_stages();
+  Process echo_transitions({bin("apo"), "topic", "echo", "apo/relation/transition", "--full",
+                            "--count", "2", "--timeout", "60"},
+                           domain_env());
+  Process echo_plans({bin("apo"), "topic", "echo", "apo/plan/task_plan", "--full", "--count", "2",
+                      "--timeout", "60"},
+                     domain_env());
+  Process play({bin("apo-bag"), "play", file, "--topics", "apo/world/model", "--rate", "5",
+                "--wait-for-readers", "1"},
+               domain_env());
+  EXPECT_EQ(play.wait(60s), 0) << play.stderr_text();
+  for (const Json& want : transitions) {
+    const auto line = echo_transitions.read_line(60s);
+    ASSERT_TRUE(line) << echo_transitions.stderr_text() << stages_stderr(stages);
+    EXPECT_EQ(normalized<msg::RelationTransition>(*line), want);
+  }
+  for (const Json& want : plans) {
+    const auto line = echo_plans.read_line(60s);
+    ASSERT_TRUE(line) << echo_plans.stderr_text() << stages_stderr(stages);
+    EXPECT_EQ(normalized<msg::TaskPlan>(*line), want);
+  }
+  stop_stages(stages);
+}
+
+#endif
+
+}  // namespace
+}  // namespace apo

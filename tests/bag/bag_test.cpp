@@ -407,6 +407,9 @@ TEST(BagTest, ReplayedWorldModelsGiveFreshStagesTheSameTransitionsAndPlans) {
 #else
   const bool planner = false;
 #endif
+  // Every stage reads the world models; publishing before all of them (and, in run 1, the
+  // recorder) have matched would let a late joiner miss a sample once the writer is gone.
+  const int world_readers = planner ? 2 : 1;
   std::vector<Json> transitions;
   std::vector<Json> plans;
   {
@@ -420,7 +423,7 @@ TEST(BagTest, ReplayedWorldModelsGiveFreshStagesTheSameTransitionsAndPlans) {
       Process pub(
           {bin("apo"), "topic", "pub", "apo/world/model",
            "@" + dir.write("w" + std::to_string(i) + ".json", msg::to_json(worlds[i]).dump()),
-           "--once", "--wait-readers", "2"},
+           "--once", "--wait-readers", std::to_string(world_readers + 1)},
           domain_env());
       ASSERT_EQ(pub.wait(30s), 0) << pub.stderr_text();
     }
@@ -450,7 +453,7 @@ TEST(BagTest, ReplayedWorldModelsGiveFreshStagesTheSameTransitionsAndPlans) {
                       "--timeout", "60"},
                      domain_env());
   Process play({bin("apo-bag"), "play", file, "--topics", "apo/world/model", "--rate", "5",
-                "--wait-for-readers", "1"},
+                "--wait-for-readers", std::to_string(world_readers)},
                domain_env());
   EXPECT_EQ(play.wait(60s), 0) << play.stderr_text();
   for (const Json& want : transitions) {

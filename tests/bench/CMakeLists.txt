@@ -24,3 +24,13 @@ target_link_libraries(contacts_bench PRIVATE apo::relation_classifier_core bench
 add_executable(bag_bench bag_bench.cpp)
 target_link_libraries(bag_bench PRIVATE recorder_node apo_test_support apo_warnings)
 add_dependencies(bag_bench apo-bag)
+
+# sensing_bench: segmenter core vs OpenCV's MOG2 on the same 640 x 480 frames; range image and
+# brightness frame rendering of the paper scene (tests/bench/sensing_bench.cpp has the targets).
+if(TARGET segmenter_core AND TARGET sensor_sim_core)
+  find_package(OpenCV 4 REQUIRED COMPONENTS core video)
+  add_executable(sensing_bench sensing_bench.cpp)
+  target_compile_definitions(sensing_bench PRIVATE APO_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(sensing_bench PRIVATE apo::segmenter_core apo::sensor_sim_core
+    opencv_video benchmark::benchmark apo_warnings)
+endif()

@@ -4,5 +4,6 @@ add_subdirectory(planner)
 add_subdirectory(sensor_sim)
 add_subdirectory(segmenter)
 add_subdirectory(recorder)
+add_subdirectory(executor)
 # The CLI last: it links the stages' offline tools (apo classify, apo plan, apo bag).
 add_subdirectory(cli)

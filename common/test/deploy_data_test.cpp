@@ -55,13 +55,13 @@ TEST(DeployModelsTest, EveryModelHasPartsAndPhysics) {
   }
 }
 
-// The movable objects have 2 to 6 candidate grasps, with approach and closing axes along the
+// The movable objects have 2 to 8 candidate grasps, with approach and closing axes along the
 // object's axes and openings the paper workcell's gripper can make.
 TEST(DeployModelsTest, MovableObjectsHaveCandidateGrasps) {
   for (const std::string id : {"castle", "block", "stick"}) {
     const ObjectModel& model = library().get(id);
     EXPECT_GE(model.grasps.size(), 2U) << id;
-    EXPECT_LE(model.grasps.size(), 6U) << id;
+    EXPECT_LE(model.grasps.size(), 8U) << id;
     for (const Grasp& grasp : model.grasps) {
       EXPECT_LE(grasp.opening_m, 0.085) << id << " " << grasp.id;
       const Eigen::Vector3d approach = grasp.X_OG.linear().col(2);

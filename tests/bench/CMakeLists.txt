@@ -34,3 +34,14 @@ if(TARGET segmenter_core AND TARGET sensor_sim_core)
   target_link_libraries(sensing_bench PRIVATE apo::segmenter_core apo::sensor_sim_core
     opencv_video benchmark::benchmark apo_warnings)
 endif()
+
+# executor_bench: the paper's three tasks and every shipped scenario (loaded by the sensor
+# simulator's core), planned by the planner's core and executed in Bullet; simulated seconds per
+# wall second (at least 20x real time asked).
+add_executable(executor_bench executor_bench.cpp
+  ${PROJECT_SOURCE_DIR}/services/executor/test/scenes.cpp)
+target_include_directories(executor_bench PRIVATE ${PROJECT_SOURCE_DIR}/services/executor/test)
+target_compile_definitions(executor_bench PRIVATE
+  EXECUTOR_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(executor_bench PRIVATE apo::executor_core apo::sensor_sim_core
+  benchmark::benchmark apo_warnings)

@@ -119,16 +119,18 @@ double fit_distance(const DemonInput& input, const Pose& goal_X_WO, const Vector
   return fit;
 }
 
-double kept_contact_limit(const DemonInput& input, const Pose& goal_X_WO, const Vector3d& d) {
-  double limit = std::numeric_limits<double>::infinity();
+// How far the object can back out of `goal_X_WO` along -d before one of the contacts it keeps
+// would slide off.
+double kept_contact_slide(const DemonInput& input, const Pose& goal_X_WO, const Vector3d& d) {
+  double slide = std::numeric_limits<double>::infinity();
   if (input.object == nullptr) {
-    return limit;
+    return slide;
   }
   for (const ContactFace& c : input.kept_contacts) {
     const FacePolygon m = input.object->shape.face_in_world(c.manipulated_face, goal_X_WO);
-    limit = std::min(limit, 0.5 * slide_distance(m, c.environment_W, -d));
+    slide = std::min(slide, slide_distance(m, c.environment_W, -d));
   }
-  return limit;
+  return slide;
 }
 
 double offset_scale(const DemonInput& input, const Pose& goal_X_WO, const Vector3d& d,
@@ -136,7 +138,11 @@ double offset_scale(const DemonInput& input, const Pose& goal_X_WO, const Vector
   const PlannerParams& p = *input.params;
   double scale = 1.0;
   const double offsets = p.approach_offset_m + p.start_offset_m;
-  const double limit = kept_contact_limit(input, goal_X_WO, d);
+  // The back-off ends at most midway between where the new contacts' faces stop overlapping
+  // (the fit) and where a kept contact would slide off: well inside the from relation, not on
+  // the boundary of either (a stick backing out of a channel of 4 and 6 cm walls stops with its
+  // bottom at 5 cm, not flush with the 4 cm walls' tops).
+  const double limit = 0.5 * (fit_m + kept_contact_slide(input, goal_X_WO, d));
   if (offsets > 0.0 && fit_m + offsets > limit) {
     scale = std::clamp((limit - fit_m) / offsets, 0.0, 1.0);
   }

@@ -48,10 +48,58 @@ std::vector<Pose> step_waypoints(const PlanStep& step) {
 std::optional<std::string> find_gripper_collision(
     const Grasp& grasp, const Gripper& gripper, std::span<const PlanStep> steps,
     std::span<const std::vector<ConvexBody>* const> environments, const PlannerParams& params) {
+  // The first body of `bodies` that the gripper at X_WG hits, or nullptr.
+  const auto body_hit = [&](const Pose& X_WG,
+                            const std::vector<ConvexBody>& bodies) -> const ConvexBody* {
+    for (const OrientedBox& box : gripper_boxes(gripper, grasp.opening_m, X_WG)) {
+      for (const ConvexBody& body : bodies) {
+        if (intersects(box, body, params.collision_margin_m)) {
+          return &body;
+        }
+      }
+    }
+    return nullptr;
+  };
+  const auto hit_text = [&](const ConvexBody& body, const std::string& where) {
+    return "hits " + body.instance_id + " (part '" + body.part_name + "') " + where;
+  };
+  const auto environment = [&](std::size_t s) -> const std::vector<ConvexBody>* {
+    const std::vector<ConvexBody>* bodies = s < environments.size() ? environments[s] : nullptr;
+    return bodies != nullptr && !bodies->empty() ? bodies : nullptr;
+  };
+  const auto step_text = [&](std::size_t s) {
+    return "step " + std::to_string(s) + " (" + std::string(to_string(steps[s].task_model)) + ")";
+  };
+  // The open gripper going `distance` back along its approach axis from the grasp on the object
+  // at X_WO, sampled every sample_step_m.
+  const auto check_retreat = [&](const Pose& X_WO, const std::vector<ConvexBody>& bodies,
+                                 const std::string& what) -> std::optional<std::string> {
+    const double distance = params.grasp_approach_m;
+    const auto n =
+        static_cast<std::size_t>(std::max(1.0, std::ceil(distance / params.sample_step_m)));
+    for (std::size_t i = 0; i <= n; ++i) {
+      const double back = distance * static_cast<double>(i) / static_cast<double>(n);
+      const Pose X_WG = X_WO * grasp.X_OG * Eigen::Translation3d(0.0, 0.0, -back);
+      if (const ConvexBody* body = body_hit(X_WG, bodies)) {
+        return hit_text(*body, what);
+      }
+    }
+    return std::nullopt;
+  };
+
+  if (!steps.empty() && params.grasp_approach_m > 0.0) {
+    if (const std::vector<ConvexBody>* bodies = environment(0)) {
+      if (auto hit =
+              check_retreat(steps.front().entry_X_WO, *bodies,
+                            "while reaching for the grasp at the entry of " + step_text(0))) {
+        return hit;
+      }
+    }
+  }
   for (std::size_t s = 0; s < steps.size(); ++s) {
     const PlanStep& step = steps[s];
-    const std::vector<ConvexBody>* bodies = s < environments.size() ? environments[s] : nullptr;
-    if (bodies == nullptr || bodies->empty()) {
+    const std::vector<ConvexBody>* bodies = environment(s);
+    if (bodies == nullptr) {
       continue;
     }
     const std::vector<Pose> waypoints = step_waypoints(step);
@@ -66,26 +114,29 @@ std::optional<std::string> find_gripper_collision(
       // The first segment includes its start; later ones start where the previous ended.
       for (std::size_t i = w == 0 ? 0 : 1; i <= n; ++i) {
         const double t = static_cast<double>(i) / static_cast<double>(n);
-        const Pose X_WG = interpolate(a, b, t) * grasp.X_OG;
-        for (const OrientedBox& box : gripper_boxes(gripper, grasp.opening_m, X_WG)) {
-          for (const ConvexBody& body : *bodies) {
-            if (!intersects(box, body, params.collision_margin_m)) {
-              continue;
-            }
-            std::string where;
-            if (i == n) {
-              where = "at the " + waypoint_name(step, w + 1);
-            } else if (i == 0) {
-              where = "at the " + waypoint_name(step, w);
-            } else {
-              where = "between the " + waypoint_name(step, w) + " and the " +
-                      waypoint_name(step, w + 1);
-            }
-            return "hits " + body.instance_id + " (part '" + body.part_name + "') " + where +
-                   " of step " + std::to_string(s) + " (" +
-                   std::string(to_string(step.task_model)) + ")";
-          }
+        const ConvexBody* body = body_hit(interpolate(a, b, t) * grasp.X_OG, *bodies);
+        if (body == nullptr) {
+          continue;
         }
+        std::string where;
+        if (i == n) {
+          where = "at the " + waypoint_name(step, w + 1);
+        } else if (i == 0) {
+          where = "at the " + waypoint_name(step, w);
+        } else {
+          where =
+              "between the " + waypoint_name(step, w) + " and the " + waypoint_name(step, w + 1);
+        }
+        return hit_text(*body, where + " of " + step_text(s));
+      }
+    }
+  }
+  if (!steps.empty() && params.grasp_approach_m > 0.0) {
+    const std::size_t last = steps.size() - 1;
+    if (const std::vector<ConvexBody>* bodies = environment(last)) {
+      if (auto hit = check_retreat(steps.back().goal_X_WO, *bodies,
+                                   "while retreating from the goal of " + step_text(last))) {
+        return hit;
       }
     }
   }

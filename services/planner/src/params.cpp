@@ -32,6 +32,7 @@ PlannerParams read_planner_params(ParamReader& reader) {
     p.transport_height_m = height;
   }
   read_non_negative(reader, "collision_margin_m", p.collision_margin_m);
+  read_non_negative(reader, "grasp_approach_m", p.grasp_approach_m);
   read_positive(reader, "sample_step_m", p.sample_step_m);
   read_positive(reader, "sample_step_rad", p.sample_step_rad);
   read_positive(reader, "contact_distance_m", p.contact_distance_m);
@@ -49,15 +50,11 @@ PlannerParams planner_params_from_json(const nlohmann::json& j, const std::strin
 
 nlohmann::json planner_params_to_json(const PlannerParams& p) {
   nlohmann::json j = {
-      {"approach_offset_m", p.approach_offset_m},
-      {"start_offset_m", p.start_offset_m},
-      {"overtravel_m", p.overtravel_m},
-      {"collision_margin_m", p.collision_margin_m},
-      {"sample_step_m", p.sample_step_m},
-      {"sample_step_rad", p.sample_step_rad},
-      {"contact_distance_m", p.contact_distance_m},
-      {"contact_angle_rad", p.contact_angle_rad},
-      {"contact_min_area_m2", p.contact_min_area_m2},
+      {"approach_offset_m", p.approach_offset_m}, {"start_offset_m", p.start_offset_m},
+      {"overtravel_m", p.overtravel_m},           {"collision_margin_m", p.collision_margin_m},
+      {"grasp_approach_m", p.grasp_approach_m},   {"sample_step_m", p.sample_step_m},
+      {"sample_step_rad", p.sample_step_rad},     {"contact_distance_m", p.contact_distance_m},
+      {"contact_angle_rad", p.contact_angle_rad}, {"contact_min_area_m2", p.contact_min_area_m2},
   };
   if (p.transport_height_m) {
     j["transport_height_m"] = *p.transport_height_m;

@@ -88,6 +88,44 @@ TEST(GraspChoice, AGraspFromBelowHitsTheTable) {
   EXPECT_FALSE(find_gripper_collision(above, gripper, steps, environments, PlannerParams{}));
 }
 
+// The castle carried 10 cm along x at 4 cm (one S-to-A step) under a plate 13 to 14 cm high: the
+// gripper's palm (up to 11.2 cm over the path) passes under it, but reaching down 3 cm for the
+// grasp at the entry, or retreating as far after the release at the goal, it would hit the plate.
+TEST(GraspChoice, TheApproachToTheGraspAndTheRetreatAreChecked) {
+  const ModelLibrary& models = testing::deploy_models();
+  PlanStep step;
+  step.task_model = TaskModelKind::kSToA;
+  step.entry_X_WO = at(-0.1, 0.0, 0.04);
+  step.approach_X_WO = at(-0.05, 0.0, 0.04);
+  step.goal_X_WO = at(0.0, 0.0, 0.04);
+  const std::vector<PlanStep> steps{step};
+  const Grasp top = models.get("castle").grasps.front();
+  const Gripper gripper;
+  const auto hit_with_plate_over = [&](double x_min, double x_max, double approach_m) {
+    ObjectModel plate;
+    plate.id = "plate";
+    plate.convex_parts.push_back(
+        make_box_part("slab", Vector3d(x_min, -0.1, 0.13), Vector3d(x_max, 0.1, 0.14)));
+    const PlacedModel placed{"plate-1", &plate, Pose::Identity()};
+    const std::vector<ConvexBody> bodies = convex_bodies(placed);
+    const std::vector<const std::vector<ConvexBody>*> environments{&bodies};
+    PlannerParams params;
+    params.grasp_approach_m = approach_m;
+    return find_gripper_collision(top, gripper, steps, environments, params);
+  };
+  const auto at_entry = hit_with_plate_over(-0.13, -0.07, 0.03);
+  ASSERT_TRUE(at_entry.has_value());
+  EXPECT_EQ(*at_entry,
+            "hits plate-1 (part 'slab') while reaching for the grasp at the entry of step 0 "
+            "(S-to-A)");
+  const auto at_goal = hit_with_plate_over(-0.03, 0.03, 0.03);
+  ASSERT_TRUE(at_goal.has_value());
+  EXPECT_EQ(*at_goal,
+            "hits plate-1 (part 'slab') while retreating from the goal of step 0 (S-to-A)");
+  EXPECT_FALSE(hit_with_plate_over(-0.13, 0.03, 0.0).has_value());
+  EXPECT_FALSE(hit_with_plate_over(-0.13, 0.03, 0.015).has_value());
+}
+
 TEST(GraspChoice, AGraspWiderThanTheGripperIsRejected) {
   ObjectModel castle = testing::deploy_models().get("castle");
   castle.grasps.resize(1);

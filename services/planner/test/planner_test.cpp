@@ -436,6 +436,35 @@ TEST(Chains, SToHGoesThroughE) {
   expect_slots(plan.steps[2], TaskModelKind::kSToE, Vector3d(0, 0, -1), 0.02, e_to_h.entry_X_WO);
 }
 
+TEST(Chains, AFittingMacroStartsMidwayBetweenTheFitAndTheEndOfTheKeptContact) {
+  // A guide 2 cm tall on the block extends the hole's -x face: the stick comes against it above
+  // the block (S-to-A), goes down along it into the hole (A-to-E) and onto the table (E-to-H).
+  // A-to-E must start in A: above the hole (its fit is 2 cm up from E-to-H's entry) and below
+  // the guide's top (that kept contact slides off 4 cm up). Its back-off ends midway, with the
+  // stick's bottom 5 mm above the block rather than flush with its top, so S-to-A's horizontal
+  // approach passes 5 mm above the block instead of sliding on it.
+  SceneBuilder b = with_block();
+  b.box("guide-mx", {0.1 - kStickHalf - 0.004, -kStickHalf, 0.04},
+        {0.1 - kStickHalf, kStickHalf, 0.06});
+  const Pose goal = at(0.1, 0.0, 0.05);
+  const Scene scene = b.from_warehouse(
+      "stick-1", {at(0.13, 0.0, 0.10), at(0.1, 0.0, 0.10), at(0.1, 0.0, 0.07), goal});
+  ASSERT_EQ(scene.path_letters(), "SAEH");
+  const TaskPlan plan = scene.plan();
+  ASSERT_TRUE(plan.ok()) << plan.reason;
+  expect_chained(scene, plan);
+  ASSERT_EQ(kinds(plan),
+            (std::vector{TaskModelKind::kAToS, TaskModelKind::kSToS, TaskModelKind::kSToA,
+                         TaskModelKind::kAToE, TaskModelKind::kEToH}));
+  const PlanStep& a_to_e = plan.steps[3];
+  EXPECT_TRUE(near(a_to_e.goal_X_WO, at(0.1, 0.0, 0.07)));
+  // 3 cm back in all: the 2 cm fit and a quarter of the approach and start offsets.
+  expect_slots(a_to_e, TaskModelKind::kAToE, Vector3d(0, 0, -1), 0.02, a_to_e.goal_X_WO,
+               std::nullopt, 0.25);
+  EXPECT_TRUE(near(a_to_e.entry_X_WO, at(0.1, 0.0, 0.10)));
+  EXPECT_TRUE(near(plan.steps[2].approach_direction_W, Vector3d(-1, 0, 0)));
+}
+
 // --- Objects already in the scene ---
 
 TEST(InScene, PickedUpAndPutElsewhereIsDetachTransportAttach) {

@@ -26,7 +26,11 @@ std::vector<Pose> step_waypoints(const PlanStep& step);
 /// along `steps` (every segment sampled at least every sample_step_m and sample_step_rad, both
 /// ends included; boxes grown by collision_margin_m), described as "hits block-1 (part 'wall_-x')
 /// at the goal of step 2 (S-to-A)"; nullopt if it hits nothing. `environments[i]` is the
-/// environment of `steps[i]`.
+/// environment of `steps[i]`. The open gripper's approach to the grasp (from grasp_approach_m
+/// back along G's z to the grasp at the first entry, in the first step's environment) and its
+/// retreat after the release (as far back from the grasp at the last goal, in the last step's)
+/// are checked too: "hits block-4 (part 'wall_+x') while reaching for the grasp at the entry of
+/// step 0 (A-to-S)".
 std::optional<std::string> find_gripper_collision(
     const Grasp& grasp, const Gripper& gripper, std::span<const PlanStep> steps,
     std::span<const std::vector<ConvexBody>* const> environments, const PlannerParams& params);

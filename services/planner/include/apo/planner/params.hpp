@@ -26,6 +26,10 @@ struct PlannerParams {
   std::optional<double> transport_height_m;
   /// The gripper's boxes are grown by this much on every side for the collision checks.
   double collision_margin_m = 0.001;
+  /// The open gripper comes to the grasp from this far back along its approach axis (G's z) and
+  /// retreats as far after the release; both motions are checked for collisions (the executor's
+  /// pregrasp_distance_m).
+  double grasp_approach_m = 0.03;
   /// Straight segments of a plan are checked for gripper collisions at least this densely.
   double sample_step_m = 0.005;
   double sample_step_rad = 0.05;
@@ -37,8 +41,8 @@ struct PlannerParams {
 };
 
 /// Reads the keys of PlannerParams from `reader`'s object (missing keys keep their defaults) and
-/// checks them: offsets, overtravel and margin >= 0, sample steps and tolerances > 0, transport
-/// height finite. The caller's finish() reports unknown keys.
+/// checks them: offsets, overtravel, margin and grasp approach >= 0, sample steps and tolerances >
+/// 0, transport height finite. The caller's finish() reports unknown keys.
 /// @throws ParamError naming the key.
 PlannerParams read_planner_params(ParamReader& reader);
 

@@ -1,0 +1,142 @@
+#include "executor_node.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "apo/common/world_model.hpp"
+#include "apo/dds/conversions.hpp"
+#include "apo/dds/topics.hpp"
+#include "apo/msg/json.hpp"
+#include "apo/msg/validate.hpp"
+#include "conversions.hpp"
+
+namespace apo::executor {
+namespace {
+
+// How often waiting segments are looked at again (for the pre-world timeout).
+constexpr std::chrono::milliseconds kPollPeriod{200};
+
+ExecutorConfig config_from_context(const dds::ServiceContext& ctx) {
+  const std::filesystem::path source(ctx.config_source());
+  const std::filesystem::path base = std::filesystem::is_regular_file(source)
+                                         ? std::filesystem::absolute(source).parent_path()
+                                         : std::filesystem::current_path();
+  return executor_config_from_json(ctx.config(), ctx.config_source(), base);
+}
+
+// The content of a sample without its header (stamps and sequence numbers differ between
+// duplicates).
+template <class T>
+std::string content(T sample) {
+  sample.header(msg::Header());
+  return msg::to_json(sample).dump();
+}
+
+Executor make_executor(const ExecutorConfig& config) {
+  ModelLibrary models = ModelLibrary::load_directory(config.model_directory);
+  Workcell workcell = Workcell::load(config.workcell_file, models);
+  return Executor(std::move(models), std::move(workcell), config.executor);
+}
+
+void warn(const std::string& text) { std::cerr << "[warn] " << text << '\n'; }
+
+}  // namespace
+
+ExecutorNode::ExecutorNode(dds::ServiceContext& ctx)
+    : ExecutorNode(ctx, config_from_context(ctx)) {}
+
+ExecutorNode::ExecutorNode(dds::ServiceContext& ctx, ExecutorConfig config)
+    : health_(ctx.health()),
+      config_(std::move(config)),
+      executor_(make_executor(config_)),
+      join_(initial_world_model(executor_.workcell()),
+            std::chrono::duration_cast<ExecutionJoin::Clock::duration>(
+                std::chrono::duration<double>(config_.pre_world_timeout_s))),
+      writer_(ctx.participant(), dds::kExecutionResult),
+      plans_(ctx.participant(), dds::kTaskPlan),
+      transitions_(ctx.participant(), dds::kRelationTransition),
+      worlds_(ctx.participant(), dds::kWorldModel) {
+  ctx.loop().on(plans_, [this](msg::TaskPlan& s) { on_plan(s); });
+  ctx.loop().on(transitions_, [this](msg::RelationTransition& s) { on_transition(s); });
+  ctx.loop().on(worlds_, [this](msg::WorldModel& s) { on_world_model(s); });
+  ctx.loop().every(kPollPeriod, [this] { execute_ready(); });
+}
+
+void ExecutorNode::on_plan(const msg::TaskPlan& sample) {
+  const std::uint64_t segment = sample.segment_id();
+  std::string seen = content(sample);
+  if (plans_seen_[segment] == seen) {
+    return;  // a duplicate (e.g. re-sent by a restarted planner)
+  }
+  join_.add_plan(segment, plan_from_msg(sample), ExecutionJoin::Clock::now());
+  plans_seen_[segment] = std::move(seen);
+  plan_stamps_[segment] = sample.header().stamp_ns();
+  execute_ready();
+}
+
+void ExecutorNode::on_transition(const msg::RelationTransition& sample) {
+  const std::uint64_t segment = sample.segment_id();
+  std::string seen = content(sample);
+  if (transitions_seen_[segment] == seen) {
+    return;
+  }
+  join_.add_observation(segment, observation_from_msg(sample));
+  transitions_seen_[segment] = std::move(seen);
+  execute_ready();
+}
+
+void ExecutorNode::on_world_model(const msg::WorldModel& sample) {
+  const std::pair<std::uint64_t, int> key{sample.segment_id(), static_cast<int>(sample.phase())};
+  std::string seen = content(sample);
+  if (worlds_seen_[key] == seen) {
+    return;
+  }
+  WorldModel world = dds::from_msg(sample);
+  if (const std::vector<std::string> problems = world.validate(executor_.models());
+      !problems.empty()) {
+    const std::string error = "dropped world model of segment " +
+                              std::to_string(sample.segment_id()) + ": " + problems.front();
+    warn(error);
+    health_.count_invalid(error);
+    return;
+  }
+  join_.add_world(std::move(world));
+  worlds_seen_[key] = std::move(seen);
+  execute_ready();
+}
+
+void ExecutorNode::execute_ready() {
+  for (const ExecutionJoin::Job& job : join_.take_ready(ExecutionJoin::Clock::now())) {
+    execute(job);
+  }
+}
+
+void ExecutorNode::execute(const ExecutionJoin::Job& job) {
+  const ExecutionReport report = executor_.execute(job.plan, job.pre, job.observation);
+  const std::string segment = "segment " + std::to_string(job.segment_id);
+  if (!report.verified()) {
+    warn(segment + " " + std::string(to_string(report.verdict)) + ": " + report.reason);
+  }
+  msg::ExecutionResult m = to_msg(report, job.segment_id);
+  if (const msg::Validation v = msg::validate(m); !v.ok()) {
+    const std::string error = "produced an invalid result for " + segment + ": " + v.error;
+    warn(error);
+    health_.record_error(error);
+    return;
+  }
+  std::string published = content(m);
+  if (published_[job.segment_id] == published) {
+    return;  // the same inputs in other samples give the same result: publish it once
+  }
+  const std::uint64_t stamp = plan_stamps_[job.segment_id];
+  m.header().stamp_ns(stamp != 0 ? stamp : dds::now_ns());
+  m.header().sequence_number(++sequence_number_);
+  writer_.write(m);
+  published_[job.segment_id] = std::move(published);
+}
+
+}  // namespace apo::executor

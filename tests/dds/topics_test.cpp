@@ -10,7 +10,10 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <memory>
+#include <set>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -140,6 +143,41 @@ TEST(TopicTest, LateJoinerReceivesTransientLocalState) {
   const auto line = echo.read_line(25s);
   ASSERT_TRUE(line.has_value()) << echo.stderr_text();
   EXPECT_EQ(nlohmann::json::parse(*line)["manipulated_instance_id"], "block-1");
+}
+
+// Fast DDS announces a participant to the initial peers' ports of participant ids 0 to
+// maxInitialPeersRange - 1 only; with the default range of 4, two participants that both got
+// higher ids (the fifth and later process on a host) never discover each other. The whole
+// pipeline is seven processes, so the profile widens the range; this checks the fifth writer and
+// the sixth participant still meet.
+TEST(TopicTest, ParticipantsBeyondTheFourthDiscoverEachOther) {
+  constexpr int kWriters = 5;
+  std::vector<std::unique_ptr<JsonFile>> files;
+  std::vector<std::unique_ptr<Process>> writers;
+  for (int k = 1; k <= kWriters; ++k) {
+    nlohmann::json j = msg::to_json(msg::testing::sample<msg::WorldModel>());
+    j["segment_id"] = k;
+    j["header"]["segment_id"] = k;
+    files.push_back(std::make_unique<JsonFile>(j));
+    writers.push_back(std::make_unique<Process>(
+        std::vector<std::string>{apo_cli(), "topic", "pub", "apo/world/model", files.back()->arg(),
+                                 "--count", "1"},
+        domain_env()));
+    // One at a time, so the writers hold participant ids 0 to 4 in order.
+    ASSERT_TRUE(writers.back()->wait_for_stderr("published 1", 20s))
+        << writers.back()->stderr_text();
+  }
+  Process echo({apo_cli(), "topic", "echo", "apo/world/model", "--count",
+                std::to_string(kWriters), "--timeout", "20"},
+               domain_env());
+  std::set<int> segments;
+  for (int i = 0; i < kWriters; ++i) {
+    const auto line = echo.read_line(25s);
+    ASSERT_TRUE(line.has_value()) << "segments received: " << segments.size() << "\n"
+                                  << echo.stderr_text();
+    segments.insert(nlohmann::json::parse(*line)["segment_id"].get<int>());
+  }
+  EXPECT_EQ(segments.size(), static_cast<std::size_t>(kWriters));
 }
 
 TEST(TopicTest, KilledWriterIsReportedDeadWithinTwoSeconds) {

@@ -45,3 +45,28 @@ target_compile_definitions(executor_bench PRIVATE
   EXECUTOR_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(executor_bench PRIVATE apo::executor_core apo::sensor_sim_core
   benchmark::benchmark apo_warnings)
+
+# e2e_latency: apo demo over the real processes; from each task's last camera frame to its
+# verified execution result (at most 500 ms plus the segmenter's settle time asked).
+add_executable(e2e_latency e2e_latency.cpp)
+target_compile_definitions(e2e_latency PRIVATE APO_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  APO_BENCH_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
+target_link_libraries(e2e_latency PRIVATE apo::dds apo_test_support nlohmann_json::nlohmann_json
+  apo_warnings)
+add_dependencies(e2e_latency apo)
+
+# recognition_bench: both recognizers (PCL faces; OpenCV PPF when built) and a PCL FPFH +
+# SampleConsensusPrerejective + ICP baseline on seeded random placements (accuracy, time).
+if(TARGET recognizer_core AND TARGET recognizer_pcl AND TARGET sensor_sim_core)
+  find_package(PCL 1.13 REQUIRED COMPONENTS common features filters registration)
+  add_executable(recognition_bench recognition_bench.cpp)
+  target_include_directories(recognition_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(recognition_bench PRIVATE ${PCL_DEFINITIONS}
+    APO_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(recognition_bench PRIVATE apo::recognizer_pcl apo::recognizer_core
+    apo::sensor_sim_core ${PCL_LIBRARIES} apo_warnings)
+  if(TARGET recognizer_ppf)
+    target_compile_definitions(recognition_bench PRIVATE APO_BENCH_HAVE_PPF)
+    target_link_libraries(recognition_bench PRIVATE recognizer_ppf)
+  endif()
+endif()

@@ -9,6 +9,14 @@ apo_add_gtest(segmentation_test
   LABELS sensing)
 target_compile_definitions(segmentation_test PRIVATE APO_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# observability_test: the manipulated object of every task of every shipped scenario is well
+# visible in its post range capture (enough pixels; two non-parallel faces or one seen whole).
+apo_add_gtest(observability_test
+  SOURCES observability_test.cpp
+  LIBS apo::sensor_sim_core
+  LABELS sensing)
+target_compile_definitions(observability_test PRIVATE APO_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # scenario_paths_test: the scenarios together produce the thirteen task models (Fig. 10).
 if(TARGET relation_classifier_core)
   apo_add_gtest(scenario_paths_test

@@ -137,7 +137,7 @@ TEST(SensingPipelineTest, SimulatorAndSegmenterProcesses) {
   ASSERT_TRUE(pixel.has_value());
   const std::size_t i = static_cast<std::size_t>(std::lround(pixel->y())) * width +
                         static_cast<std::size_t>(std::lround(pixel->x()));
-  EXPECT_NEAR(captures[3].depth_m()[i], 0.64, 0.01);
+  EXPECT_NEAR(captures[3].depth_m()[i], 0.62, 0.01);  // the stick's top at z = 0.18
   EXPECT_NEAR(captures[0].depth_m()[i], 0.8, 0.01);
 
   simulator.signal(SIGTERM);

@@ -18,6 +18,9 @@ using relation_classifier::ContactPair;
 
 // A contact not seen for this many steps has ended (Bullet drops and re-adds manifold points).
 constexpr int kEndAfterSteps = 3;
+// A contact stops a guarded motion along d if its normal (toward the object) is within 60 degrees
+// of -d.
+constexpr double kFacingCos = 0.5;
 // Steps simulated before the plan starts, for the initial contacts.
 constexpr int kStartSteps = 4;
 // A step simulated longer than this [s] fails (a runaway plan must not stall the service).
@@ -217,8 +220,12 @@ PlanRun::Failure PlanRun::move_to_contact(const planner::PlanStep& step) {
   const double planned = (step.goal_X_WO.translation() - start.translation()).dot(d);
   begin_phase(contacts_at(step.goal_X_WO), step.goal_X_WO);
   activity_ = "moving to contact";
+  // Only a goal contact that faces the motion ends it: the object slides along a wall whose
+  // contact comes and goes within the clearance (a stick lowered between walls onto the table).
   const auto touching = [&] {
-    return std::any_of(tracked_.begin(), tracked_.end(), [](const Tracked& c) { return c.target; });
+    return std::any_of(tracked_.begin(), tracked_.end(), [&](const Tracked& c) {
+      return c.target && c.normal_W.dot(d) < -kFacingCos;
+    });
   };
   const double increment = params_.guarded_speed_m_s * world_.time_step_s();
   double travel = 0.0;

@@ -222,7 +222,9 @@ RangeImageData render_range(const Scene& scene, const Sensor& sensor, const Nois
         const int sv = std::clamp(v + dv, 0, height - 1);
         source = static_cast<std::size_t>(sv) * static_cast<std::size_t>(width) +
                  static_cast<std::size_t>(su);
-        if (std::isnan(clean[source])) {
+        // The neighbour's surface must give a return itself: a grazing face would otherwise
+        // lend its huge axial noise to this pixel.
+        if (std::isnan(clean[source]) || theta[source] > noise.max_incidence_rad) {
           continue;
         }
       }

@@ -103,10 +103,10 @@ TEST(ScenarioTest, PaperScenarioGoalsArePhysicallyRight) {
   // Resting: touching (overlap 0), not penetrating.
   EXPECT_NEAR(overlap_depth(castle, X_castle, table, Pose::Identity()), 0.0, 1e-9);
   EXPECT_NEAR(overlap_depth(block, X_block, castle, X_castle), 0.0, 1e-9);
-  EXPECT_NEAR(overlap_depth(stick, X_stick, castle, X_castle), 0.0, 1e-9);  // crenel floor
+  EXPECT_NEAR(overlap_depth(stick, X_stick, castle, X_castle), 0.0, 1e-9);  // merlon top
   // The stick is inside the hole: 0.2 mm from each hole face, never into the block.
   EXPECT_NEAR(overlap_depth(stick, X_stick, block, X_block), -0.0002, 1e-9);
-  EXPECT_NEAR(X_stick.translation().z() - 0.05, 0.06, 1e-12);  // bottom on the crenel floor
+  EXPECT_NEAR(X_stick.translation().z() - 0.05, 0.08, 1e-12);  // bottom on the merlon top
   EXPECT_GT(X_stick.translation().z() + 0.05, X_block.translation().z() + 0.02);  // sticks out
 }
 

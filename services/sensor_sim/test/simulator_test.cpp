@@ -124,7 +124,7 @@ TEST(SimulatorTest, RangeCaptureOfTheFinalScene) {
   const WorldModel world = sim.world_at(sim.duration_s());
   ASSERT_GE(image.label(u, v), 0);
   EXPECT_EQ(world.objects[static_cast<std::size_t>(image.label(u, v))].instance_id, "stick-1");
-  EXPECT_NEAR(image.depth(u, v), 0.8 - 0.16, 0.01);
+  EXPECT_NEAR(image.depth(u, v), 0.8 - 0.18, 0.01);  // the stick's top at z = 0.18
   EXPECT_EQ(sim.capture_range(sim.duration_s(), 3).depth_m.size(), image.depth_m.size());
   EXPECT_GT(image.return_count(), 0.95 * 640 * 480);
 }

@@ -1,0 +1,56 @@
+#pragma once
+
+// Preparing a run of `apo demo`: the scenario, a private run directory, and the launch file's
+// services adapted to the scenario (services/cli/README.md, "apo demo"):
+//  - every service whose config (--config FILE) has a "workcell" or "model_directory" key gets a
+//    copy of it in the run directory naming the scenario's workcell and model directory (the
+//    shipped scenarios use two workcells), with every other relative path made absolute;
+//  - the simulator's copy plays the scenario at the requested time scale, and it writes its
+//    ground truth into the run directory (--ground-truth);
+//  - no service is restarted: a stage that ends is an error of the demo.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apo/launch/launch_file.hpp"
+#include "apo/sensor_sim/scenario.hpp"
+
+namespace apo::cli {
+
+struct DemoSetupOptions {
+  std::string scenario = "paper";  ///< a shipped scenario's name, or a scenario file
+  std::string recognizer = "pcl";  ///< $APO_RECOGNIZER for the launch file
+  int domain_id = 0;
+  std::string profile_file;  ///< empty: the launch file's default (the loopback profile)
+  double time_scale = 1.0;
+  std::filesystem::path launch_file;  ///< empty: deploy/launch/pipeline.json of the source tree
+};
+
+struct DemoSetup {
+  std::filesystem::path scenario_file;
+  sensor_sim::Scenario scenario;
+  std::filesystem::path run_directory;
+  std::filesystem::path truth_file;
+  std::filesystem::path log_file;
+  launch::LaunchFile launch;
+  std::string simulator_service;  ///< the name of the apo-sensor-sim service
+  /// Simulated length of the scenario [s]: every task's phases plus the quiet end.
+  double scenario_duration_s = 0.0;
+};
+
+/// The file of scenario `name_or_path`: a path if it contains '/' or ends in ".json", else
+/// `<source>/deploy/scenarios/<name>.json`.
+/// @throws std::invalid_argument naming the shipped scenarios if there is no such file.
+std::filesystem::path resolve_scenario(const std::string& name_or_path,
+                                       const std::filesystem::path& source_directory);
+
+/// Loads the scenario and the launch file and writes the adapted configs into a new run
+/// directory (under $TMPDIR, else /tmp).
+/// @throws std::invalid_argument for an unknown scenario, recognizer or a launch file without
+/// apo-sensor-sim; ParamError for an invalid scenario or config; launch::LaunchFileError for a
+/// malformed launch file or a program that cannot be found; std::runtime_error otherwise.
+DemoSetup prepare_demo(const DemoSetupOptions& options);
+
+}  // namespace apo::cli

@@ -2,7 +2,8 @@
 # checked in the file, and replayed by `apo-bag play` into `apo topic echo`; damaged files on the
 # command line; a recorder killed mid-recording; world models recorded around
 # apo-relation-classifier (and apo-planner) and replayed into fresh ones give the same
-# transitions (and plans).
+# transitions (and plans); the camera frames and range images of an `apo demo` run replayed into a
+# fresh segmenter, recognizer, classifier and planner give the same transitions and plans.
 apo_add_gtest(bag_test
   SOURCES bag_test.cpp
   LIBS recorder_node apo_test_support
@@ -15,6 +16,19 @@ if(TARGET apo-relation-classifier)
     target_compile_definitions(bag_test PRIVATE APO_HAVE_PLANNER=1)
     add_dependencies(bag_test apo-planner)
   endif()
+endif()
+# The sensor-topic replay runs `apo demo` (every stage) and then a fresh pipeline.
+set(bag_sensing_stages apo-sensor-sim apo-segmenter apo-recognizer-pcl apo-relation-classifier
+  apo-planner apo-executor)
+set(bag_have_sensing TRUE)
+foreach(stage IN LISTS bag_sensing_stages)
+  if(NOT TARGET ${stage})
+    set(bag_have_sensing FALSE)
+  endif()
+endforeach()
+if(bag_have_sensing)
+  target_compile_definitions(bag_test PRIVATE APO_HAVE_SENSING_PIPELINE=1)
+  add_dependencies(bag_test ${bag_sensing_stages})
 endif()
 
 # The files open in the MCAP tooling Foxglove and Lichtblick use (@mcap/core, @foxglove/omgidl-*):

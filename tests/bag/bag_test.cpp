@@ -471,5 +471,78 @@ TEST(BagTest, ReplayedWorldModelsGiveFreshStagesTheSameTransitionsAndPlans) {
 
 #endif
 
+#ifdef APO_HAVE_SENSING_PIPELINE
+
+// The user's workflow: record a demonstration's sensor traffic once, then replay only the camera
+// frames and range images into a fresh pipeline (segmenter, recognizer, classifier, planner):
+// the stages are deterministic, so the same transitions and plans come out, byte for byte.
+TEST(BagTest, ReplayedSensorTopicsGiveAFreshPipelineTheSameTransitionsAndPlans) {
+  TempDir dir;
+  const std::string file = dir / "sensors.mcap";
+  const std::string src = source_dir().string();
+  std::vector<Json> transitions;
+  std::vector<Json> plans;
+  {
+    Process rec({bin("apo-bag"), "record", "apo/camera/image", "apo/camera/range",
+                 "apo/relation/transition", "apo/plan/task_plan", "-o", file},
+                domain_env());
+    ASSERT_TRUE(rec.wait_for_stderr("[info] recording", 30s)) << rec.stderr_text();
+    Process demo({bin("apo"), "demo", "paper", "--time-scale", "2", "--timeout", "150"},
+                 domain_env());
+    const auto code = demo.wait(180s);
+    ASSERT_EQ(code, 0) << demo.stderr_text();
+    ASSERT_TRUE(eventually(
+        [&] {
+          auto c = live_counts(file);
+          return c["apo/relation/transition"] >= 3 && c["apo/plan/task_plan"] >= 3;
+        },
+        30s));
+    rec.signal(SIGINT);
+    ASSERT_EQ(rec.wait(30s), 0) << rec.stderr_text();
+    transitions = recorded(file, "apo/relation/transition");
+    plans = recorded(file, "apo/plan/task_plan");
+    ASSERT_EQ(transitions.size(), 3u);
+    ASSERT_EQ(plans.size(), 3u);
+    EXPECT_EQ(recorded(file, "apo/camera/range").size(), 4u);  // the initial capture and 3 posts
+  }
+  // A fresh pipeline without a sensor: only the recording feeds it.
+  std::vector<std::unique_ptr<Process>> stages;
+  const auto stage = [&](const std::string& exe, const std::string& config) {
+    stages.push_back(std::make_unique<Process>(
+        std::vector<std::string>{bin(exe), "--config", src + "/services/" + config},
+        domain_env()));
+  };
+  stage("apo-segmenter", "segmenter/config/segmenter.json");
+  stage("apo-recognizer-pcl", "recognizer/config/recognizer_pcl.json");
+  stage("apo-relation-classifier", "relation_classifier/config/relation_classifier.json");
+  stage("apo-planner", "planner/config/planner.json");
+  for (const auto& p : stages) {
+    ASSERT_TRUE(p->wait_for_stderr("running on domain", 30s)) << p->stderr_text();
+  }
+  Process echo_transitions({bin("apo"), "topic", "echo", "apo/relation/transition", "--full",
+                            "--count", "3", "--timeout", "120"},
+                           domain_env());
+  Process echo_plans({bin("apo"), "topic", "echo", "apo/plan/task_plan", "--full", "--count", "3",
+                      "--timeout", "120"},
+                     domain_env());
+  Process play({bin("apo-bag"), "play", file, "--topics", "apo/camera/image", "apo/camera/range",
+                "--wait-for-readers", "1"},
+               domain_env());
+  EXPECT_EQ(play.wait(120s), 0) << play.stderr_text();
+  for (const Json& want : transitions) {
+    const auto line = echo_transitions.read_line(120s);
+    ASSERT_TRUE(line) << echo_transitions.stderr_text() << stages_stderr(stages);
+    EXPECT_EQ(normalized<msg::RelationTransition>(*line), want);
+  }
+  for (const Json& want : plans) {
+    const auto line = echo_plans.read_line(120s);
+    ASSERT_TRUE(line) << echo_plans.stderr_text() << stages_stderr(stages);
+    EXPECT_EQ(normalized<msg::TaskPlan>(*line), want);
+  }
+  stop_stages(stages);
+}
+
+#endif
+
 }  // namespace
 }  // namespace apo

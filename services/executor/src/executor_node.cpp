@@ -21,10 +21,7 @@ namespace {
 constexpr std::chrono::milliseconds kPollPeriod{200};
 
 ExecutorConfig config_from_context(const dds::ServiceContext& ctx) {
-  const std::filesystem::path source(ctx.config_source());
-  const std::filesystem::path base = std::filesystem::is_regular_file(source)
-                                         ? std::filesystem::absolute(source).parent_path()
-                                         : std::filesystem::current_path();
+  const std::filesystem::path base = ctx.config_directory();
   return executor_config_from_json(ctx.config(), ctx.config_source(), base);
 }
 

@@ -16,10 +16,7 @@ namespace {
 using Parsed = std::pair<RecognizerParams, std::unique_ptr<Fitter>>;
 
 Parsed parse(const dds::ServiceContext& ctx, const FitterFactory& make_fitter) {
-  const std::filesystem::path source(ctx.config_source());
-  const std::filesystem::path base = std::filesystem::is_regular_file(source)
-                                         ? std::filesystem::absolute(source).parent_path()
-                                         : std::filesystem::current_path();
+  const std::filesystem::path base = ctx.config_directory();
   ParamReader reader(ctx.config(), ctx.config_source());
   Parsed p;
   p.first = read_recognizer_params(reader, base);

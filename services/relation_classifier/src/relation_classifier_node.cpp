@@ -15,10 +15,7 @@ namespace apo::relation_classifier {
 namespace {
 
 RelationClassifierParams params_from_context(const dds::ServiceContext& ctx) {
-  const std::filesystem::path source(ctx.config_source());
-  const std::filesystem::path base = std::filesystem::is_regular_file(source)
-                                         ? std::filesystem::absolute(source).parent_path()
-                                         : std::filesystem::current_path();
+  const std::filesystem::path base = ctx.config_directory();
   return params_from_json(ctx.config(), ctx.config_source(), base);
 }
 

@@ -14,10 +14,7 @@ namespace {
 
 SensorSimParams params_from_context(const dds::ServiceContext& ctx,
                                     const std::optional<std::filesystem::path>& ground_truth) {
-  const std::filesystem::path source(ctx.config_source());
-  const std::filesystem::path base = std::filesystem::is_regular_file(source)
-                                         ? std::filesystem::absolute(source).parent_path()
-                                         : std::filesystem::current_path();
+  const std::filesystem::path base = ctx.config_directory();
   SensorSimParams params = params_from_json(ctx.config(), ctx.config_source(), base);
   if (ground_truth) {
     params.ground_truth_file = *ground_truth;

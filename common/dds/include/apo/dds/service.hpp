@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -48,6 +49,14 @@ class ServiceContext {
   /// The --config file's JSON ({} without --config), and the name to use in its errors.
   const nlohmann::json& config() const { return config_; }
   const std::string& config_source() const { return config_source_; }
+  /// The folder relative paths in the configuration are resolved against: the config file's
+  /// own folder, or the working directory when the configuration did not come from a file.
+  std::filesystem::path config_directory() const {
+    const std::filesystem::path source(config_source_);
+    return std::filesystem::is_regular_file(source)
+               ? std::filesystem::absolute(source).parent_path()
+               : std::filesystem::current_path();
+  }
 
  private:
   const ServiceInfo& info_;

@@ -191,6 +191,24 @@ void check(const RelationState& s, const Path& p) {
   check_directions(s.region().constraining_W(), p / "region" / "constraining_W");
 }
 
+void check(const CorrectedObject& o, const Path& p) {
+  check_id(o.instance_id(), p / "instance_id");
+  check_id(o.model_id(), p / "model_id");
+  check(o.X_WO_observed(), p / "X_WO_observed");
+  check(o.X_WO(), p / "X_WO");
+  check_text(o.depends_on(), Limits::kMaxIdLength, p / "depends_on");
+  (p / "depends_on").require(o.depends_on() != o.instance_id(), "depends on itself");
+  check_size(o.contacts(), Limits::kMaxContacts, p / "contacts");
+  for (std::size_t i = 0; i < o.contacts().size(); ++i) {
+    check_id(o.contacts()[i].other_instance_id(), p.at("contacts", i) / "other_instance_id");
+  }
+}
+
+void check(const ContactRepair& r, const Path& p) {
+  check(r.contact(), p / "contact");
+  check_text(r.reason(), Limits::kMaxTextLength, p / "reason");
+}
+
 void check(const Grasp& g, const Path& p) {
   check_text(g.grasp_id(), Limits::kMaxIdLength, p / "grasp_id");
   check(g.X_OG(), p / "X_OG");
@@ -355,8 +373,18 @@ Validation validate(const RelationTransition& m) {
     const Path p;
     check_key(m.segment_id(), m.header(), p / "segment_id");
     check(m.header(), p / "header");
-    check_id(m.manipulated_instance_id(), p / "manipulated_instance_id");
-    check_id(m.model_id(), p / "model_id");
+    check_enum(m.status(), p / "status");
+    check_text(m.reason(), Limits::kMaxTextLength, p / "reason");
+    const bool ok = m.status() == TRANSITION_OK;
+    if (ok) {
+      check_id(m.manipulated_instance_id(), p / "manipulated_instance_id");
+      check_id(m.model_id(), p / "model_id");
+    } else {
+      // A failed transition may not know the object (e.g. none was marked as moved).
+      (p / "reason").require(!m.reason().empty(), "a failed transition must say why");
+      check_text(m.manipulated_instance_id(), Limits::kMaxIdLength, p / "manipulated_instance_id");
+      check_text(m.model_id(), Limits::kMaxIdLength, p / "model_id");
+    }
     check(m.X_WO_pre(), p / "X_WO_pre");
     check(m.X_WO_post(), p / "X_WO_post");
     check(m.pre(), p / "pre");
@@ -368,13 +396,26 @@ Validation validate(const RelationTransition& m) {
       check(s.X_WO(), p.at("path", i) / "X_WO");
       check_unit_or_zero(s.motion_W(), p.at("path", i) / "motion_W");
     }
-    if (!m.path().empty()) {
+    // A failed transition's path (if any) is what was found before it failed.
+    if (ok && !m.path().empty()) {
       (p / "path")
           .require(m.path().front().relation() == m.pre().relation(),
                    "does not start at the pre relation");
       (p / "path")
           .require(m.path().back().relation() == m.post().relation(),
                    "does not end at the post relation");
+    }
+    check_size(m.world(), Limits::kMaxObjects, p / "world");
+    std::set<std::string> ids;
+    for (std::size_t i = 0; i < m.world().size(); ++i) {
+      const Path pw = p.at("world", i);
+      check(m.world()[i], pw);
+      (pw / "instance_id")
+          .require(ids.insert(m.world()[i].instance_id()).second, "duplicate instance id");
+    }
+    check_size(m.repairs(), Limits::kMaxRepairs, p / "repairs");
+    for (std::size_t i = 0; i < m.repairs().size(); ++i) {
+      check(m.repairs()[i], p.at("repairs", i));
     }
   });
 }

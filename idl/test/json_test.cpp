@@ -86,6 +86,24 @@ TEST(JsonTest, UnknownEnumNameIsNamed) {
   }
 }
 
+TEST(JsonTest, TransitionCarriesStatusCorrectedWorldAndRepairs) {
+  const nlohmann::json j = to_json(sample<RelationTransition>());
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(j["reason"], "");
+  ASSERT_EQ(j["world"].size(), 2u);
+  EXPECT_EQ(j["world"][1]["depends_on"], "castle-1");
+  EXPECT_EQ(j["world"][1]["placed_in_segment"], 2);
+  EXPECT_EQ(j["world"][1]["contacts"][0],
+            (nlohmann::json{{"face", 1}, {"other_instance_id", "castle-1"}, {"other_face", 0}}));
+  EXPECT_EQ(j["world"][1]["X_WO"]["position"]["z"], 0.05);
+  EXPECT_FALSE(j["repairs"][0]["added"].get<bool>());
+  EXPECT_EQ(j["repairs"][0]["contact"]["environment_face"], 3);
+  const auto failed = from_json<RelationTransition>(
+      nlohmann::json{{"status", "failed"}, {"reason", "no path from S to F"}});
+  EXPECT_EQ(failed.status(), TRANSITION_FAILED);
+  EXPECT_EQ(failed.reason(), "no path from S to F");
+}
+
 TEST(JsonTest, NegativeUnsignedIsRejected) {
   EXPECT_THROW(from_json<CaptureRequest>(nlohmann::json{{"capture_id", -1}}), JsonError);
 }

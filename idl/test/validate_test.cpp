@@ -106,6 +106,8 @@ TEST(ValidateTest, OversizedSequenceIsRejected) {
   EXPECT_NE(validate(m).error.find("objects: more than 256 elements"), std::string::npos);
 }
 
+DofTriple dof_e() { return testing::dof(1, 0, 2); }
+
 TEST(ValidateTest, DofTripleMustSumToThree) {
   RelationTransition m = sample<RelationTransition>();
   m.post().dof().constraining(1);
@@ -123,6 +125,93 @@ TEST(ValidateTest, ContactNormalMustBeUnit) {
   m.post().contacts()[0].normal_W().z(2.0);
   EXPECT_NE(validate(m).error.find("post.contacts[0].normal_W: not a unit vector"),
             std::string::npos);
+}
+
+TEST(ValidateTest, FailedTransitionMaySayOnlyWhy) {
+  RelationTransition m;
+  m.segment_id(4);
+  m.header(testing::header(4));
+  m.X_WO_pre(testing::pose(0, 0, 0));
+  m.X_WO_post(testing::pose(0, 0, 0));
+  m.pre().dof(testing::dof(3, 0, 0));
+  m.post().dof(testing::dof(3, 0, 0));
+  m.status(TRANSITION_FAILED);
+  EXPECT_EQ(validate(m).error, "reason: a failed transition must say why");
+  m.reason("the contacts admit no consistent configuration");
+  EXPECT_TRUE(validate(m).ok()) << validate(m).error;
+  // An empty path and S states are accepted only because it failed.
+  m.status(TRANSITION_OK);
+  EXPECT_EQ(validate(m).error, "manipulated_instance_id: empty");
+}
+
+TEST(ValidateTest, FailedTransitionPathNeedNotReachThePost) {
+  RelationTransition m = sample<RelationTransition>();
+  m.post().relation(RELATION_E);
+  m.post().dof(dof_e());
+  EXPECT_EQ(validate(m).error, "path: does not end at the post relation");
+  m.status(TRANSITION_FAILED);
+  m.reason("no path from S to E");
+  EXPECT_TRUE(validate(m).ok()) << validate(m).error;
+}
+
+TEST(ValidateTest, TransitionStatusMustBeInRange) {
+  RelationTransition m = sample<RelationTransition>();
+  m.status(static_cast<TransitionStatus>(2));
+  EXPECT_EQ(validate(m).error, "status: enum value 2 out of range");
+}
+
+TEST(ValidateTest, OverlongTransitionReasonIsRejected) {
+  RelationTransition m = sample<RelationTransition>();
+  m.reason(std::string(Limits::kMaxTextLength + 1, 'r'));
+  EXPECT_EQ(validate(m).error, "reason: longer than 1024 chars (1025)");
+}
+
+TEST(ValidateTest, CorrectedPosesMustBeRigid) {
+  RelationTransition m = sample<RelationTransition>();
+  m.world()[1].X_WO().orientation().w(0.5);
+  EXPECT_NE(validate(m).error.find("world[1].X_WO.orientation: not a unit quaternion"),
+            std::string::npos);
+  m = sample<RelationTransition>();
+  m.world()[0].X_WO_observed().position().x(std::nan(""));
+  EXPECT_EQ(validate(m).error, "world[0].X_WO_observed.position.x: not finite");
+}
+
+TEST(ValidateTest, CorrectedObjectsNeedIds) {
+  RelationTransition m = sample<RelationTransition>();
+  m.world()[0].model_id("");
+  EXPECT_EQ(validate(m).error, "world[0].model_id: empty");
+  m = sample<RelationTransition>();
+  m.world()[1].contacts()[0].other_instance_id("");
+  EXPECT_EQ(validate(m).error, "world[1].contacts[0].other_instance_id: empty");
+  m = sample<RelationTransition>();
+  m.world()[1].instance_id("castle-1");
+  m.world()[1].depends_on("");
+  EXPECT_EQ(validate(m).error, "world[1].instance_id: duplicate instance id");
+  m = sample<RelationTransition>();
+  m.world()[1].depends_on("block-1");
+  EXPECT_EQ(validate(m).error, "world[1].depends_on: depends on itself");
+}
+
+TEST(ValidateTest, CorrectedWorldAndRepairsAreBounded) {
+  RelationTransition m = sample<RelationTransition>();
+  m.world().resize(Limits::kMaxObjects + 1, m.world()[0]);
+  EXPECT_NE(validate(m).error.find("world: more than 256 elements"), std::string::npos);
+  m = sample<RelationTransition>();
+  m.world()[0].contacts().resize(Limits::kMaxContacts + 1, m.world()[0].contacts()[0]);
+  EXPECT_NE(validate(m).error.find("world[0].contacts: more than 256 elements"), std::string::npos);
+  m = sample<RelationTransition>();
+  m.repairs().resize(Limits::kMaxRepairs + 1, m.repairs()[0]);
+  EXPECT_NE(validate(m).error.find("repairs: more than 256 elements"), std::string::npos);
+}
+
+TEST(ValidateTest, RepairsAreCheckedContacts) {
+  RelationTransition m = sample<RelationTransition>();
+  m.repairs()[0].contact().normal_W().z(0.5);
+  EXPECT_NE(validate(m).error.find("repairs[0].contact.normal_W: not a unit vector"),
+            std::string::npos);
+  m = sample<RelationTransition>();
+  m.repairs()[0].reason(std::string(Limits::kMaxTextLength + 1, 'r'));
+  EXPECT_EQ(validate(m).error, "repairs[0].reason: longer than 1024 chars (1025)");
 }
 
 TEST(ValidateTest, PlanStepIndicesMustBeInOrder) {

@@ -38,6 +38,10 @@ struct EnumNames<WorldPhase> {
   static constexpr std::array<std::string_view, 2> kNames{"pre", "post"};
 };
 template <>
+struct EnumNames<TransitionStatus> {
+  static constexpr std::array<std::string_view, 2> kNames{"ok", "failed"};
+};
+template <>
 struct EnumNames<TaskModel> {
   static constexpr std::array<std::string_view, 15> kNames{
       "S-to-A", "S-to-B", "A-to-B", "A-to-C", "B-to-D", "S-to-E", "A-to-E", "B-to-E",

@@ -170,6 +170,34 @@ void for_each_field(M& m, F&& f) {
 }
 
 template <class M, class F>
+requires Is<M, FaceContact>
+void for_each_field(M& m, F&& f) {
+  f("face", m.face());
+  f("other_instance_id", m.other_instance_id());
+  f("other_face", m.other_face());
+}
+
+template <class M, class F>
+requires Is<M, CorrectedObject>
+void for_each_field(M& m, F&& f) {
+  f("instance_id", m.instance_id());
+  f("model_id", m.model_id());
+  f("X_WO_observed", m.X_WO_observed());
+  f("X_WO", m.X_WO());
+  f("depends_on", m.depends_on());
+  f("placed_in_segment", m.placed_in_segment());
+  f("contacts", m.contacts());
+}
+
+template <class M, class F>
+requires Is<M, ContactRepair>
+void for_each_field(M& m, F&& f) {
+  f("contact", m.contact());
+  f("added", m.added());
+  f("reason", m.reason());
+}
+
+template <class M, class F>
 requires Is<M, RelationTransition>
 void for_each_field(M& m, F&& f) {
   f("segment_id", m.segment_id());
@@ -182,6 +210,10 @@ void for_each_field(M& m, F&& f) {
   f("pre", m.pre());
   f("post", m.post());
   f("path", m.path());
+  f("status", m.status());
+  f("reason", m.reason());
+  f("world", m.world());
+  f("repairs", m.repairs());
 }
 
 template <class M, class F>

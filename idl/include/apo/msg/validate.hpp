@@ -23,6 +23,7 @@ struct Limits {
   static constexpr std::size_t kMaxContacts = 256;
   static constexpr std::size_t kMaxRegionDirections = 64;
   static constexpr std::size_t kMaxPathSteps = 32;
+  static constexpr std::size_t kMaxRepairs = 256;  // contact repairs of one transition
   static constexpr std::size_t kMaxPlanSteps = 64;
   static constexpr std::size_t kMaxViaPoints = 16;
   static constexpr std::size_t kMaxContactEvents = 1024;

@@ -173,6 +173,38 @@ inline RelationTransition sample<RelationTransition>() {
   s1.X_WO(pose(0.1, 0.0, 0.05));
   m.path().push_back(s0);
   m.path().push_back(s1);
+  m.status(TRANSITION_OK);
+  CorrectedObject castle;
+  castle.instance_id("castle-1");
+  castle.model_id("castle");
+  castle.X_WO_observed(pose(0.1, 0.0, 0.001, 0.3));
+  castle.X_WO(pose(0.1, 0.0, 0.0, 0.3));
+  castle.placed_in_segment(1);
+  FaceContact on_table;
+  on_table.face(0);
+  on_table.other_instance_id("work_table-1");
+  on_table.other_face(5);
+  castle.contacts().push_back(on_table);
+  CorrectedObject block;
+  block.instance_id("block-1");
+  block.model_id("block");
+  block.X_WO_observed(pose(0.1, 0.0, 0.052));
+  block.X_WO(pose(0.1, 0.0, 0.05));
+  block.depends_on("castle-1");
+  block.placed_in_segment(2);
+  FaceContact on_castle;
+  on_castle.face(1);
+  on_castle.other_instance_id("castle-1");
+  on_castle.other_face(0);
+  block.contacts().push_back(on_castle);
+  m.world().push_back(castle);
+  m.world().push_back(block);
+  ContactRepair dropped;
+  dropped.contact(relation_state_a().contacts()[0]);
+  dropped.contact().environment_face(3);
+  dropped.added(false);
+  dropped.reason("a merlon's side face 2 mm away, not touching");
+  m.repairs().push_back(dropped);
   return m;
 }
 

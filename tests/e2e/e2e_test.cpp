@@ -62,7 +62,8 @@ std::vector<std::string> launch_args() {
 
 const std::vector<std::string>& shipped_scenarios() {
   static const std::vector<std::string> names = {
-      "paper", "corner", "slot", "bridge", "channel_a", "channel_b", "channel_c", "channel_d"};
+      "paper",     "paper_crenel", "corner",    "slot",     "bridge",
+      "channel_a", "channel_b",    "channel_c", "channel_d"};
   return names;
 }
 
@@ -354,9 +355,19 @@ TEST_P(ScenarioTest, ObservedPlannedExecutedVerified) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Shipped, ScenarioTest,
-                         ::testing::Values("corner", "slot", "bridge", "channel_a", "channel_b",
-                                           "channel_c", "channel_d"),
+                         ::testing::Values("paper_crenel", "corner", "slot", "bridge", "channel_a",
+                                           "channel_b", "channel_c", "channel_d"),
                          [](const auto& info) { return info.param; });
+
+// The paper's own Fig. 19-20 layout needs the observation corrected (the hole and the crenel
+// agree only after the block is moved on the castle), with either recognizer.
+TEST(E2eTest, PaperCrenelWithThePpfRecognizer) {
+  Demo demo({"paper_crenel", "--recognizer", "ppf", "--time-scale", time_scale()});
+  const auto status = demo.finish(kDemoTimeout);
+  ASSERT_TRUE(status.has_value()) << "apo demo did not end\n" << demo.output();
+  EXPECT_EQ(*status, 0) << demo.output();
+  expect_scenario_verified("paper_crenel", demo.summary());
+}
 
 // The scenarios the ScenarioTest cases (and PaperThreeTasks) run end to end together plan all
 // thirteen task models of Fig. 10; each case checks that its plans are exactly its paths' arcs.

@@ -92,8 +92,8 @@ TEST_P(ScenarioTest, EveryTaskIsRecognized) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Shipped, ScenarioTest,
-                         ::testing::Values("paper", "corner", "slot", "bridge", "channel_a",
-                                           "channel_b", "channel_c", "channel_d"));
+                         ::testing::Values("paper", "paper_crenel", "corner", "slot", "bridge",
+                                           "channel_a", "channel_b", "channel_c", "channel_d"));
 
 }  // namespace
 }  // namespace apo::recognizer

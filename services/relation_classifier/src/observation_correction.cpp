@@ -38,6 +38,12 @@ std::string deg(double radians) {
   return buffer;
 }
 
+// Poses the recognizer carried over unchanged (it copies them; a new observation differs).
+bool same_observation(const Pose& a, const Pose& b) {
+  const PoseError e = pose_error(a, b);
+  return e.translation_m <= 1e-9 && e.rotation_rad <= 1e-9;
+}
+
 // The objects of one task's correction, by index.
 struct Objects {
   std::vector<std::string> ids;
@@ -338,8 +344,11 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
   // The objects: the environment where the state has it, the manipulated object as observed.
   Objects objects;
   for (const ObjectInstance& o : post.objects) {
+    // The state's correction holds while the recognizer still reports the pose it corrected; a
+    // pose observed anew replaces it (and the object's ODL entry).
     const auto entry = before.objects.find(o.instance_id);
-    const bool known = entry != before.objects.end() && entry->second.model_id == o.model_id;
+    const bool known = entry != before.objects.end() && entry->second.model_id == o.model_id &&
+                       same_observation(entry->second.X_WO_observed, o.X_WO);
     const bool fixed =
         known ? entry->second.fixed
               : workcell != nullptr &&
@@ -356,7 +365,8 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
   objects.contacts.assign(objects.ids.size(), {});
   for (std::size_t i = 0; i < objects.ids.size(); ++i) {
     const auto entry = before.objects.find(objects.ids[i]);
-    if (static_cast<int>(i) == objects.manipulated || entry == before.objects.end()) {
+    if (static_cast<int>(i) == objects.manipulated || entry == before.objects.end() ||
+        !same_observation(entry->second.X_WO_observed, post.objects[i].X_WO)) {
       continue;
     }
     // The manipulated object was moved: what was put against it no longer depends on it.
@@ -508,9 +518,15 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
     const ObjectInstance* o = post.find(objects.ids[i]);
     e.model_id = o->model_id;
     e.X_WO = chosen.X_WO[i];
-    if (static_cast<int>(i) == objects.manipulated || before.objects.count(objects.ids[i]) == 0) {
+    const auto old_entry = before.objects.find(objects.ids[i]);
+    if (static_cast<int>(i) == objects.manipulated || old_entry == before.objects.end() ||
+        !same_observation(old_entry->second.X_WO_observed, o->X_WO)) {
       e.X_WO_observed = o->X_WO;
       e.fixed = objects.fixed[i];
+      if (static_cast<int>(i) != objects.manipulated) {
+        e.depends_on.clear();
+        e.contacts.clear();
+      }
     }
   }
   CorrectionState::Entry& me = out.after.objects[id];

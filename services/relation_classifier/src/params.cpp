@@ -60,6 +60,37 @@ void read_identification_params(ParamReader& reader, IdentificationParams& param
   }
 }
 
+void read_correction_params(ParamReader& reader, FineLocalizationParams& params) {
+  ParamReader r = reader.object("correction");
+  for (const auto& [key, value] :
+       {std::pair<std::string_view, double*>{"observation_sigma_m", &params.observation_sigma_m},
+        {"observation_sigma_rad", &params.observation_sigma_rad},
+        {"constraint_sigma_m", &params.constraint_sigma_m},
+        {"constraint_sigma_rad", &params.constraint_sigma_rad},
+        {"pair_angle_rad", &params.pair_angle_rad},
+        {"residual_tolerance_m", &params.residual_tolerance_m},
+        {"residual_tolerance_rad", &params.residual_tolerance_rad},
+        {"penetration_tolerance_m", &params.penetration_tolerance_m},
+        {"max_correction_m", &params.max_correction_m},
+        {"max_correction_rad", &params.max_correction_rad},
+        {"repair_distance_m", &params.repair_distance_m},
+        {"repair_angle_rad", &params.repair_angle_rad}}) {
+    if (r.read(key, *value)) {
+      require_positive(r, key, *value);
+    }
+  }
+  if (r.read("max_iterations", params.max_iterations) && params.max_iterations < 1) {
+    r.fail("max_iterations", "must be at least 1");
+  }
+  if (r.read("max_repair_changes", params.max_repair_changes) &&
+      !(params.max_repair_changes >= 0 && params.max_repair_changes <= 3)) {
+    r.fail("max_repair_changes", "must be in [0, 3]");
+  }
+  if (!(params.pair_angle_rad < kMaxContactAngleRad)) {
+    r.fail("pair_angle_rad", "must be below 0.5");
+  }
+}
+
 RelationClassifierParams params_from_json(const nlohmann::json& json, const std::string& source,
                                           const std::filesystem::path& base_directory) {
   RelationClassifierParams params;
@@ -77,6 +108,7 @@ RelationClassifierParams params_from_json(const nlohmann::json& json, const std:
   read_path("model_directory", params.model_directory);
   read_path("workcell", params.workcell_file);
   read_identification_params(reader, params.identification);
+  read_correction_params(reader, params.correction);
   reader.finish();
   return params;
 }

@@ -19,7 +19,7 @@ RelationClassifierParams params_from_context(const dds::ServiceContext& ctx) {
   return params_from_json(ctx.config(), ctx.config_source(), base);
 }
 
-std::string describe(const JoinedSegment& s) { return "segment " + std::to_string(s.segment_id); }
+std::string describe(std::uint64_t segment_id) { return "segment " + std::to_string(segment_id); }
 
 }  // namespace
 
@@ -33,35 +33,50 @@ RelationClassifierNode::RelationClassifierNode(dds::ServiceContext& ctx,
       shapes_(ModelLibrary::load_directory(params_.model_directory)),
       workcell_(Workcell::load(params_.workcell_file, shapes_.models())),
       joiner_(initial_world_model(workcell_)),
+      sequence_(shapes_, workcell_, params_.identification, params_.correction),
       writer_(ctx.participant(), dds::kRelationTransition),
       reader_(ctx.participant(), dds::kWorldModel) {
   ctx.loop().on(reader_, [this](msg::WorldModel& sample) { on_world_model(sample); });
 }
 
 void RelationClassifierNode::on_world_model(const msg::WorldModel& sample) {
-  for (const JoinedSegment& segment :
-       joiner_.add(dds::from_msg(sample), sample.header().stamp_ns())) {
-    handle(segment);
+  for (JoinedSegment& segment : joiner_.add(dds::from_msg(sample), sample.header().stamp_ns())) {
+    for (const CorrectedSequence::Output& output : sequence_.add(std::move(segment))) {
+      publish(output);
+    }
   }
 }
 
-void RelationClassifierNode::handle(const JoinedSegment& segment) {
+void RelationClassifierNode::publish(const CorrectedSequence::Output& output) {
+  const std::string segment = describe(output.segment_id);
+  if (!output.transition) {
+    const std::string error = "dropped world model of " + segment + ": " + output.input_error;
+    std::cerr << "[warn] " << error << '\n';
+    health_.count_invalid(error);
+    return;
+  }
+  const Transition& t = *output.transition;
+  if (t.status != TransitionStatus::kOk) {
+    const std::string error = "transition of " + segment + " failed: " + t.reason;
+    std::cerr << "[warn] " << error << '\n';
+    health_.record_error(error);
+  }
+  for (const ContactRepair& r : t.repairs) {
+    std::cerr << "[info] " << segment << ": " << (r.added ? "added" : "dropped") << " contact of '"
+              << t.manipulated_instance_id << "' face " << r.contact.manipulated_face << " with '"
+              << r.contact.environment_instance_id << "' face " << r.contact.environment_face
+              << " (" << r.reason << ")\n";
+  }
   try {
-    const Transition t = identify_transition(&segment.pre, segment.post, shapes_, &workcell_,
-                                             params_.identification);
-    msg::RelationTransition m = to_msg(t, segment.segment_id);
-    m.header().stamp_ns(segment.post_stamp_ns != 0 ? segment.post_stamp_ns : dds::now_ns());
+    msg::RelationTransition m = to_msg(t, output.segment_id);
+    m.header().stamp_ns(output.stamp_ns != 0 ? output.stamp_ns : dds::now_ns());
     m.header().sequence_number(++sequence_number_);
     if (const msg::Validation v = msg::validate(m); !v.ok()) {
       throw std::runtime_error("produced an invalid transition: " + v.error);
     }
     writer_.write(m);
-  } catch (const InputError& e) {
-    const std::string error = "dropped world model of " + describe(segment) + ": " + e.what();
-    std::cerr << "[warn] " << error << '\n';
-    health_.count_invalid(error);
   } catch (const std::exception& e) {
-    const std::string error = "no transition for " + describe(segment) + ": " + e.what();
+    const std::string error = "no transition for " + segment + ": " + e.what();
     std::cerr << "[warn] " << error << '\n';
     health_.record_error(error);
   }

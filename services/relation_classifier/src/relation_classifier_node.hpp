@@ -11,6 +11,7 @@
 #include "apo/dds/writer.hpp"
 #include "apo/relation_classifier/contacts.hpp"
 #include "apo/relation_classifier/joiner.hpp"
+#include "apo/relation_classifier/observation_correction.hpp"
 #include "apo/relation_classifier/params.hpp"
 
 namespace apo::relation_classifier {
@@ -24,13 +25,14 @@ class RelationClassifierNode : public dds::Node {
 
  private:
   void on_world_model(const msg::WorldModel& sample);
-  void handle(const JoinedSegment& segment);
+  void publish(const CorrectedSequence::Output& output);
 
   dds::Health& health_;
   RelationClassifierParams params_;
   ShapeLibrary shapes_;
   Workcell workcell_;
   WorldModelJoiner joiner_;
+  CorrectedSequence sequence_;
   dds::Writer<msg::RelationTransition> writer_;
   dds::Reader<msg::WorldModel> reader_;
   std::uint64_t sequence_number_ = 0;

@@ -1,8 +1,12 @@
-#include "conversions.hpp"
+#include "apo/dds/conversions.hpp"
 
+#include <limits>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
-#include "apo/dds/conversions.hpp"
+#include "apo/msg/validate.hpp"
+#include "apo/relation_classifier/msg_conversions.hpp"
 
 namespace apo::relation_classifier {
 namespace {
@@ -25,6 +29,22 @@ std::vector<Eigen::Vector3d> from_msg(const std::vector<msg::Vector3>& vs) {
   return out;
 }
 
+int face_index(std::uint32_t index, const char* what) {
+  if (index > static_cast<std::uint32_t>(std::numeric_limits<int>::max())) {
+    throw std::invalid_argument(std::string(what) + " " + std::to_string(index) +
+                                " is out of range");
+  }
+  return static_cast<int>(index);
+}
+
+std::string bounded(std::string text) {
+  if (text.size() > msg::Limits::kMaxTextLength) {
+    text.resize(msg::Limits::kMaxTextLength - 3);
+    text += "...";
+  }
+  return text;
+}
+
 }  // namespace
 
 msg::Relation to_msg(Relation relation) { return static_cast<msg::Relation>(relation); }
@@ -45,6 +65,14 @@ Dof from_msg(const msg::DofTriple& dof) {
           .constraining = dof.constraining()};
 }
 
+msg::TransitionStatus to_msg(TransitionStatus status) {
+  return status == TransitionStatus::kOk ? msg::TRANSITION_OK : msg::TRANSITION_FAILED;
+}
+
+TransitionStatus from_msg(msg::TransitionStatus status) {
+  return status == msg::TRANSITION_OK ? TransitionStatus::kOk : TransitionStatus::kFailed;
+}
+
 msg::ContactPair to_msg(const ContactPair& contact) {
   msg::ContactPair m;
   m.manipulated_face(static_cast<std::uint32_t>(contact.manipulated_face));
@@ -56,9 +84,9 @@ msg::ContactPair to_msg(const ContactPair& contact) {
 }
 
 ContactPair from_msg(const msg::ContactPair& contact) {
-  return {.manipulated_face = static_cast<int>(contact.manipulated_face()),
+  return {.manipulated_face = face_index(contact.manipulated_face(), "manipulated_face"),
           .environment_instance_id = contact.environment_instance_id(),
-          .environment_face = static_cast<int>(contact.environment_face()),
+          .environment_face = face_index(contact.environment_face(), "environment_face"),
           .normal_W = dds::from_msg(contact.normal_W()),
           .overlap_area_m2 = contact.overlap_area_m2()};
 }
@@ -110,6 +138,61 @@ PathStep from_msg(const msg::PathStep& step) {
           .motion_W = dds::from_msg(step.motion_W())};
 }
 
+msg::FaceContact to_msg(const FaceContact& contact) {
+  msg::FaceContact m;
+  m.face(static_cast<std::uint32_t>(contact.face));
+  m.other_instance_id(contact.other_instance_id);
+  m.other_face(static_cast<std::uint32_t>(contact.other_face));
+  return m;
+}
+
+FaceContact from_msg(const msg::FaceContact& contact) {
+  return {.face = face_index(contact.face(), "face"),
+          .other_instance_id = contact.other_instance_id(),
+          .other_face = face_index(contact.other_face(), "other_face")};
+}
+
+msg::CorrectedObject to_msg(const CorrectedObject& object) {
+  msg::CorrectedObject m;
+  m.instance_id(object.instance_id);
+  m.model_id(object.model_id);
+  m.X_WO_observed(dds::to_msg(object.X_WO_observed));
+  m.X_WO(dds::to_msg(object.X_WO));
+  m.depends_on(object.depends_on);
+  m.placed_in_segment(object.placed_in_segment);
+  for (const FaceContact& c : object.contacts) {
+    m.contacts().push_back(to_msg(c));
+  }
+  return m;
+}
+
+CorrectedObject from_msg(const msg::CorrectedObject& object) {
+  CorrectedObject o;
+  o.instance_id = object.instance_id();
+  o.model_id = object.model_id();
+  o.X_WO_observed = dds::from_msg(object.X_WO_observed());
+  o.X_WO = dds::from_msg(object.X_WO());
+  o.depends_on = object.depends_on();
+  o.placed_in_segment = object.placed_in_segment();
+  for (const msg::FaceContact& c : object.contacts()) {
+    o.contacts.push_back(from_msg(c));
+  }
+  return o;
+}
+
+msg::ContactRepair to_msg(const ContactRepair& repair) {
+  msg::ContactRepair m;
+  m.contact(to_msg(repair.contact));
+  m.added(repair.added);
+  m.reason(bounded(repair.reason));
+  return m;
+}
+
+ContactRepair from_msg(const msg::ContactRepair& repair) {
+  return {
+      .contact = from_msg(repair.contact()), .added = repair.added(), .reason = repair.reason()};
+}
+
 msg::RelationTransition to_msg(const Transition& transition, std::uint64_t segment_id) {
   msg::RelationTransition m;
   m.segment_id(segment_id);
@@ -125,6 +208,14 @@ msg::RelationTransition to_msg(const Transition& transition, std::uint64_t segme
   for (const PathStep& s : transition.path) {
     m.path().push_back(to_msg(s));
   }
+  m.status(to_msg(transition.status));
+  m.reason(bounded(transition.reason));
+  for (const CorrectedObject& o : transition.world) {
+    m.world().push_back(to_msg(o));
+  }
+  for (const ContactRepair& r : transition.repairs) {
+    m.repairs().push_back(to_msg(r));
+  }
   return m;
 }
 
@@ -139,6 +230,14 @@ Transition from_msg(const msg::RelationTransition& transition) {
   t.post = from_msg(transition.post());
   for (const msg::PathStep& s : transition.path()) {
     t.path.push_back(from_msg(s));
+  }
+  t.status = from_msg(transition.status());
+  t.reason = transition.reason();
+  for (const msg::CorrectedObject& o : transition.world()) {
+    t.world.push_back(from_msg(o));
+  }
+  for (const msg::ContactRepair& r : transition.repairs()) {
+    t.repairs.push_back(from_msg(r));
   }
   return t;
 }

@@ -1,4 +1,5 @@
-#include "conversions.hpp"
+#include <stdexcept>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -7,6 +8,7 @@
 #include "apo/msg/testing/samples.hpp"
 #include "apo/msg/validate.hpp"
 #include "apo/relation_classifier/identification.hpp"
+#include "apo/relation_classifier/msg_conversions.hpp"
 #include "scenes.hpp"
 
 namespace apo::relation_classifier {
@@ -76,10 +78,112 @@ TEST(relation_conversions, MessageRoundTripsThroughTheCoreTypes) {
   EXPECT_EQ(actual, expected);
 }
 
+// A transition as the fine localization and the repair leave it: every new field set.
+Transition corrected_transition() {
+  Transition t = identify_transition(nullptr, block_in_corner(), shapes(), &workcell());
+  CorrectedObject moved;
+  moved.instance_id = t.manipulated_instance_id;
+  moved.model_id = t.model_id;
+  moved.X_WO_observed = t.X_WO_post;
+  moved.X_WO_observed.translation().z() += 0.0015;
+  moved.X_WO = t.X_WO_post;
+  moved.depends_on = "castle-w";
+  moved.placed_in_segment = 7;
+  moved.contacts = {FaceContact{.face = 0, .other_instance_id = "work-table", .other_face = 5},
+                    FaceContact{.face = 3, .other_instance_id = "castle-w", .other_face = 1}};
+  CorrectedObject table;
+  table.instance_id = "work-table";
+  table.model_id = "work_table";
+  t.world = {table, moved};
+  ContactRepair dropped;
+  dropped.contact = t.post.contacts.front();
+  dropped.contact.environment_face = 4;
+  dropped.reason = "the faces are 1.8 mm apart in the corrected configuration";
+  ContactRepair added = dropped;
+  added.added = true;
+  added.reason = "kept from the previous task's contacts";
+  t.repairs = {dropped, added};
+  return t;
+}
+
+TEST(relation_conversions, CorrectedWorldAndRepairsRoundTrip) {
+  const Transition t = corrected_transition();
+  const msg::RelationTransition m = to_msg(t, 7);
+  const msg::Validation v = msg::validate(m);
+  ASSERT_TRUE(v.ok()) << v.error;
+  EXPECT_EQ(m.status(), msg::TRANSITION_OK);
+  ASSERT_EQ(m.world().size(), 2u);
+  EXPECT_EQ(m.world()[1].placed_in_segment(), 7u);
+  const Transition back = from_msg(m);
+  EXPECT_EQ(back.status, TransitionStatus::kOk);
+  EXPECT_EQ(back.reason, "");
+  ASSERT_EQ(back.world.size(), t.world.size());
+  for (std::size_t i = 0; i < t.world.size(); ++i) {
+    const CorrectedObject& a = t.world[i];
+    const CorrectedObject& b = back.world[i];
+    EXPECT_EQ(b.instance_id, a.instance_id);
+    EXPECT_EQ(b.model_id, a.model_id);
+    EXPECT_TRUE(b.X_WO_observed.isApprox(a.X_WO_observed, 1e-12));
+    EXPECT_TRUE(b.X_WO.isApprox(a.X_WO, 1e-12));
+    EXPECT_EQ(b.depends_on, a.depends_on);
+    EXPECT_EQ(b.placed_in_segment, a.placed_in_segment);
+    EXPECT_EQ(b.contacts, a.contacts);
+  }
+  ASSERT_EQ(back.repairs.size(), t.repairs.size());
+  for (std::size_t i = 0; i < t.repairs.size(); ++i) {
+    EXPECT_EQ(back.repairs[i].added, t.repairs[i].added);
+    EXPECT_EQ(back.repairs[i].reason, t.repairs[i].reason);
+    EXPECT_EQ(back.repairs[i].contact.environment_face, t.repairs[i].contact.environment_face);
+    EXPECT_EQ(back.repairs[i].contact.environment_instance_id,
+              t.repairs[i].contact.environment_instance_id);
+    EXPECT_TRUE(back.repairs[i].contact.normal_W.isApprox(t.repairs[i].contact.normal_W, 1e-12));
+  }
+  // And the message survives the way back.
+  EXPECT_EQ(to_msg(back, 7), m);
+}
+
+TEST(relation_conversions, AFailedTransitionTravelsWithItsReasonWithinTheLimit) {
+  Transition t;
+  t.status = TransitionStatus::kFailed;
+  t.reason = "the contacts admit no consistent configuration";
+  msg::RelationTransition m = to_msg(t, 3);
+  EXPECT_TRUE(msg::validate(m).ok()) << msg::validate(m).error;
+  EXPECT_EQ(m.status(), msg::TRANSITION_FAILED);
+  EXPECT_TRUE(m.path().empty());
+  const Transition back = from_msg(m);
+  EXPECT_EQ(back.status, TransitionStatus::kFailed);
+  EXPECT_EQ(back.reason, t.reason);
+
+  t.reason = std::string(5000, 'x');
+  t.repairs.push_back(ContactRepair{.contact = {.environment_instance_id = "castle-w"},
+                                    .reason = std::string(3000, 'y')});
+  m = to_msg(t, 3);
+  EXPECT_EQ(m.reason().size(), msg::Limits::kMaxTextLength);
+  EXPECT_EQ(m.reason().substr(m.reason().size() - 3), "...");
+  EXPECT_EQ(m.repairs()[0].reason().size(), msg::Limits::kMaxTextLength);
+  EXPECT_TRUE(msg::validate(m).ok()) << msg::validate(m).error;
+}
+
+TEST(relation_conversions, FaceIndicesBeyondIntAreRejected) {
+  const msg::RelationTransition good = to_msg(corrected_transition(), 4);
+  msg::RelationTransition m = good;
+  m.post().contacts()[0].manipulated_face(0xFFFFFFFFu);
+  EXPECT_THROW(from_msg(m), std::invalid_argument);
+  m = good;
+  m.world()[1].contacts()[0].other_face(0x80000000u);
+  EXPECT_THROW(from_msg(m), std::invalid_argument);
+  m = good;
+  m.repairs()[0].contact().environment_face(0x80000000u);
+  EXPECT_THROW(from_msg(m), std::invalid_argument);
+}
+
 TEST(relation_conversions, EnumsAndTheEmptyRegion) {
   for (const Relation r : kAllRelations) {
     EXPECT_EQ(from_msg(to_msg(r)), r);
     EXPECT_EQ(msg::to_string(to_msg(r)), std::string(1, to_letter(r)));
+  }
+  for (const TransitionStatus s : {TransitionStatus::kOk, TransitionStatus::kFailed}) {
+    EXPECT_EQ(from_msg(to_msg(s)), s);
   }
   RelationState enclosed;
   enclosed.relation = Relation::kI;

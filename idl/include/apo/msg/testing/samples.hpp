@@ -177,8 +177,9 @@ inline RelationTransition sample<RelationTransition>() {
   CorrectedObject castle;
   castle.instance_id("castle-1");
   castle.model_id("castle");
-  castle.X_WO_observed(pose(0.1, 0.0, 0.001, 0.3));
-  castle.X_WO(pose(0.1, 0.0, 0.0, 0.3));
+  // Unrotated, so that the poses survive conversions that normalize the quaternion bit for bit.
+  castle.X_WO_observed(pose(0.1, 0.0, 0.001));
+  castle.X_WO(pose(0.1, 0.0, 0.0));
   castle.placed_in_segment(1);
   FaceContact on_table;
   on_table.face(0);

@@ -129,6 +129,16 @@ nlohmann::json classify_world(const WorldModel& post, const Options& options,
     for (const char* key : {"pre_in_scene", "X_WO_pre", "pre", "path"}) {
       j[key] = tj.at(key);
     }
+    // What the fine localization and the repair say, when they said anything.
+    if (t.status != TransitionStatus::kOk) {
+      j["status"] = tj.at("status");
+      j["reason"] = tj.at("reason");
+    }
+    for (const char* key : {"world", "repairs"}) {
+      if (!tj.at(key).empty()) {
+        j[key] = tj.at(key);
+      }
+    }
   } catch (const PathError& e) {
     j["path_error"] = e.what();
   }

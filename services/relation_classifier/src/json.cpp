@@ -76,19 +76,61 @@ nlohmann::json path_step_to_json(const PathStep& step) {
           {"motion_W", vector_to_json(step.motion_W)}};
 }
 
+nlohmann::json transition_status_to_json(TransitionStatus status) {
+  return status == TransitionStatus::kOk ? "ok" : "failed";
+}
+
+nlohmann::json face_contact_to_json(const FaceContact& contact) {
+  return {{"face", contact.face},
+          {"other_instance_id", contact.other_instance_id},
+          {"other_face", contact.other_face}};
+}
+
+nlohmann::json corrected_object_to_json(const CorrectedObject& object) {
+  nlohmann::json contacts = nlohmann::json::array();
+  for (const FaceContact& c : object.contacts) {
+    contacts.push_back(face_contact_to_json(c));
+  }
+  return {{"instance_id", object.instance_id},
+          {"model_id", object.model_id},
+          {"X_WO_observed", pose_to_json(object.X_WO_observed)},
+          {"X_WO", pose_to_json(object.X_WO)},
+          {"depends_on", object.depends_on},
+          {"placed_in_segment", object.placed_in_segment},
+          {"contacts", std::move(contacts)}};
+}
+
+nlohmann::json contact_repair_to_json(const ContactRepair& repair) {
+  return {{"contact", contact_to_json(repair.contact)},
+          {"added", repair.added},
+          {"reason", repair.reason}};
+}
+
 nlohmann::json transition_to_json(const Transition& transition) {
   nlohmann::json path = nlohmann::json::array();
   for (const PathStep& s : transition.path) {
     path.push_back(path_step_to_json(s));
   }
-  return {{"manipulated_instance_id", transition.manipulated_instance_id},
+  nlohmann::json world = nlohmann::json::array();
+  for (const CorrectedObject& o : transition.world) {
+    world.push_back(corrected_object_to_json(o));
+  }
+  nlohmann::json repairs = nlohmann::json::array();
+  for (const ContactRepair& r : transition.repairs) {
+    repairs.push_back(contact_repair_to_json(r));
+  }
+  return {{"status", transition_status_to_json(transition.status)},
+          {"reason", transition.reason},
+          {"manipulated_instance_id", transition.manipulated_instance_id},
           {"model_id", transition.model_id},
           {"X_WO_pre", pose_to_json(transition.X_WO_pre)},
           {"X_WO_post", pose_to_json(transition.X_WO_post)},
           {"pre_in_scene", transition.pre_in_scene},
           {"pre", relation_state_to_json(transition.pre)},
           {"post", relation_state_to_json(transition.post)},
-          {"path", std::move(path)}};
+          {"path", std::move(path)},
+          {"world", std::move(world)},
+          {"repairs", std::move(repairs)}};
 }
 
 }  // namespace apo::relation_classifier

@@ -34,8 +34,22 @@ nlohmann::json classification_to_json(const Classification& classification);
 /// {"relation": "S", "X_WO": pose, "motion_W": [x, y, z]}.
 nlohmann::json path_step_to_json(const PathStep& step);
 
-/// Every field of the transition: {"manipulated_instance_id", "model_id", "X_WO_pre",
-/// "X_WO_post", "pre_in_scene", "pre": state, "post": state, "path": [step, ...]}.
+/// "ok" or "failed".
+nlohmann::json transition_status_to_json(TransitionStatus status);
+
+/// {"face", "other_instance_id", "other_face"}.
+nlohmann::json face_contact_to_json(const FaceContact& contact);
+
+/// {"instance_id", "model_id", "X_WO_observed": pose, "X_WO": pose, "depends_on",
+/// "placed_in_segment", "contacts": [face contact, ...]}.
+nlohmann::json corrected_object_to_json(const CorrectedObject& object);
+
+/// {"contact": contact, "added": bool, "reason"}.
+nlohmann::json contact_repair_to_json(const ContactRepair& repair);
+
+/// Every field of the transition: {"status": "ok" | "failed", "reason", "manipulated_instance_id",
+/// "model_id", "X_WO_pre", "X_WO_post", "pre_in_scene", "pre": state, "post": state,
+/// "path": [step, ...], "world": [corrected object, ...], "repairs": [repair, ...]}.
 nlohmann::json transition_to_json(const Transition& transition);
 
 }  // namespace apo::relation_classifier

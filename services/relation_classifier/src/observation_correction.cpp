@@ -299,6 +299,38 @@ void for_each_change(std::size_t contacts, std::size_t candidates, int changes,
   recurse(0);
 }
 
+// The transition of Part I: poses as observed. The world lists them as their own corrections.
+CorrectedTask identify_as_observed(const WorldModel* pre, const WorldModel& post,
+                                   const CorrectionState& before, const ShapeLibrary& shapes,
+                                   const Workcell* workcell,
+                                   const IdentificationParams& identification) {
+  CorrectedTask out;
+  out.after = before;
+  const std::string& id = *post.manipulated_instance_id;
+  try {
+    out.transition = identify_transition(pre, post, shapes, workcell, identification);
+  } catch (const PathError& e) {
+    Transition& t = out.transition;
+    t.status = TransitionStatus::kFailed;
+    t.reason = std::string("no path: ") + e.what();
+    t.manipulated_instance_id = id;
+    t.model_id = post.find(id)->model_id;
+    t.X_WO_post = post.find(id)->X_WO;
+  }
+  for (const ObjectInstance& o : post.objects) {
+    CorrectionState::Entry& e = out.after.objects[o.instance_id];
+    e.model_id = o.model_id;
+    e.X_WO = o.X_WO;
+    e.X_WO_observed = o.X_WO;
+    if (o.instance_id == id) {
+      e.placed_in_segment = post.segment_id;
+    }
+    out.transition.world.push_back(
+        {o.instance_id, o.model_id, o.X_WO, o.X_WO, e.depends_on, e.placed_in_segment, e.contacts});
+  }
+  return out;
+}
+
 }  // namespace
 
 CorrectionState initial_correction_state(const Workcell& workcell) {
@@ -339,6 +371,10 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
         !problems.empty()) {
       throw InputError("pre world model: " + problems.front());
     }
+  }
+
+  if (!params.enabled) {
+    return identify_as_observed(pre, post, before, shapes, workcell, identification);
   }
 
   // The objects: the environment where the state has it, the manipulated object as observed.

@@ -62,6 +62,7 @@ void read_identification_params(ParamReader& reader, IdentificationParams& param
 
 void read_correction_params(ParamReader& reader, FineLocalizationParams& params) {
   ParamReader r = reader.object("correction");
+  r.read("enabled", params.enabled);
   for (const auto& [key, value] :
        {std::pair<std::string_view, double*>{"observation_sigma_m", &params.observation_sigma_m},
         {"observation_sigma_rad", &params.observation_sigma_rad},

@@ -300,3 +300,27 @@ TEST(FineLocalization, AContactWithoutOverlapOnlyAlignsTheNormals) {
 
 }  // namespace
 }  // namespace apo::relation_classifier
+
+namespace apo::relation_classifier {
+namespace {
+
+TEST(FineLocalization, DisabledLeavesTheObservationAsItIs) {
+  using namespace testing;  // NOLINT: the scene builders
+  const WorldModel truth = castle_on_table();
+  WorldModel post = truth;
+  post.find("castle-1")->X_WO.translation().z() += 4e-4;
+  WorldModel pre = post;
+  pre.objects.pop_back();
+  pre.manipulated_instance_id.reset();
+  FineLocalizationParams params;
+  params.enabled = false;
+  const CorrectedTask task = correct_task(&pre, post, initial_correction_state(workcell()), shapes(),
+                                          &workcell(), IdentificationParams{}, params);
+  ASSERT_EQ(task.transition.status, TransitionStatus::kOk) << task.transition.reason;
+  EXPECT_EQ(task.transition.post.relation, Relation::kA);
+  EXPECT_TRUE(task.transition.X_WO_post.isApprox(post.find("castle-1")->X_WO));
+  EXPECT_TRUE(task.transition.repairs.empty());
+}
+
+}  // namespace
+}  // namespace apo::relation_classifier

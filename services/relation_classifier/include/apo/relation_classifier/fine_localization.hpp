@@ -32,6 +32,8 @@ namespace apo::relation_classifier {
 
 /// Weights, bounds and tolerances of fine localization and of the wrong-relation repair.
 struct FineLocalizationParams {
+  /// False: poses are used as observed (no correction, no repair), the system of Part I.
+  bool enabled = true;
   /// How far the recognizer's poses are trusted (1 sigma) [m], [rad].
   double observation_sigma_m = 3e-4;
   double observation_sigma_rad = 0.3 * 3.14159265358979323846 / 180.0;

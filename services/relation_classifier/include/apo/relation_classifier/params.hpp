@@ -32,7 +32,7 @@ struct RelationClassifierParams {
 /// @throws ParamError on wrong types, unknown keys inside these objects, or values out of range.
 void read_identification_params(ParamReader& reader, IdentificationParams& params);
 
-/// Reads the keys of "correction" (fine localization and repair: observation_sigma_m,
+/// Reads the keys of "correction" (fine localization and repair: enabled, observation_sigma_m,
 /// observation_sigma_rad, constraint_sigma_m, constraint_sigma_rad, max_iterations,
 /// pair_angle_rad, residual_tolerance_m, residual_tolerance_rad, penetration_tolerance_m,
 /// max_correction_m, max_correction_rad, repair_distance_m, repair_angle_rad,

@@ -25,7 +25,7 @@ add_library(planner_node
 )
 target_include_directories(planner_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(planner_node
-  PUBLIC apo::planner_core apo::dds
+  PUBLIC apo::planner_core apo::relation_classifier_msg apo::dds
   PRIVATE apo_warnings)
 
 add_executable(apo-planner src/main.cpp)

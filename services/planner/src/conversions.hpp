@@ -1,18 +1,15 @@
 #pragma once
 
-// Conversions between the planner's core types and apo::msg (plan.idl; relation.idl for the
-// input). Messages reaching from_msg have passed msg::validate.
+// Conversions between the planner's core types and apo::msg (plan.idl). The input, relation.idl,
+// converts with apo::relation_classifier_msg (apo/relation_classifier/msg_conversions.hpp).
+// Messages reaching from_msg have passed msg::validate.
 
 #include <cstdint>
 
 #include "apo/msg/types.hpp"
 #include "apo/planner/plan.hpp"
-#include "apo/relation_classifier/transition.hpp"
 
 namespace apo::planner {
-
-msg::Relation to_msg(Relation relation);
-Relation from_msg(msg::Relation relation);
 
 msg::TaskModel to_msg(TaskModelKind kind);
 TaskModelKind from_msg(msg::TaskModel kind);
@@ -31,11 +28,5 @@ PlanStep from_msg(const msg::PlanStep& step);
 // "..."). The failure kind and the rejected grasps are not on the wire (the reason says them).
 msg::TaskPlan to_msg(const TaskPlan& plan, std::uint64_t segment_id);
 TaskPlan from_msg(const msg::TaskPlan& plan);
-
-// Throws std::invalid_argument when a face index does not fit an int.
-relation_classifier::Transition from_msg(const msg::RelationTransition& transition);
-// For tests and tools: the inverse of from_msg (regions as given, header as in to_msg(TaskPlan)).
-msg::RelationTransition to_msg(const relation_classifier::Transition& transition,
-                               std::uint64_t segment_id);
 
 }  // namespace apo::planner

@@ -15,6 +15,7 @@
 #include "apo/planner/geometry.hpp"
 #include "apo/planner/grasp.hpp"
 #include "apo/planner/task_model.hpp"
+#include "apo/relation_classifier/corrected_world.hpp"
 
 namespace apo::planner {
 namespace {
@@ -623,8 +624,18 @@ TaskPlan plan_task(const Transition& transition, const WorldModel& pre_world,
   plan.manipulated_instance_id = transition.manipulated_instance_id;
   plan.model_id = transition.model_id;
   plan.goal_relation = transition.post.relation;
+  if (transition.status == relation_classifier::TransitionStatus::kFailed) {
+    plan.status = PlanStatus::kFailed;
+    plan.failure = PlanFailure::kTransitionFailed;
+    plan.reason = "transition failed: " + transition.reason;
+    return plan;
+  }
+  // The classifier's fine localization corrected the recognizer's poses (Transition::world);
+  // the environment is planned against where the contacts say the objects are.
+  const WorldModel pre = relation_classifier::corrected_world(pre_world, transition);
+  const WorldModel post = relation_classifier::corrected_world(post_world, transition);
   try {
-    Planner(transition, pre_world, post_world, models, workcell, params).run(plan);
+    Planner(transition, pre, post, models, workcell, params).run(plan);
   } catch (const Failed& failed) {
     plan.status = PlanStatus::kFailed;
     plan.failure = failed.kind;

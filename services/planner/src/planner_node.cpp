@@ -14,6 +14,7 @@
 #include "apo/msg/json.hpp"
 #include "apo/msg/validate.hpp"
 #include "apo/planner/planner.hpp"
+#include "apo/relation_classifier/msg_conversions.hpp"
 #include "conversions.hpp"
 
 namespace apo::planner {
@@ -64,7 +65,7 @@ void PlannerNode::on_transition(const msg::RelationTransition& sample) {
     return;  // a duplicate (e.g. re-sent by a restarted classifier)
   }
   try {
-    join_.add_transition(segment, from_msg(sample), InputJoin::Clock::now());
+    join_.add_transition(segment, relation_classifier::from_msg(sample), InputJoin::Clock::now());
   } catch (const std::exception& e) {
     const std::string error =
         "dropped transition of segment " + std::to_string(segment) + ": " + e.what();

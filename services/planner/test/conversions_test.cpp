@@ -56,24 +56,5 @@ TEST(Conversions, FailedPlansCarryAReasonWithinTheLimit) {
   EXPECT_TRUE(msg::validate(m).ok()) << msg::validate(m).error;
 }
 
-TEST(Conversions, TransitionRoundTrips) {
-  const Scene scene = castle_scene();
-  const msg::RelationTransition m = to_msg(scene.transition, 4);
-  EXPECT_TRUE(msg::validate(m).ok()) << msg::validate(m).error;
-  const relation_classifier::Transition back = from_msg(m);
-  EXPECT_EQ(to_msg(back, 4), m);
-  EXPECT_EQ(back.post.relation, Relation::kA);
-  ASSERT_EQ(back.post.contacts.size(), 1u);
-  EXPECT_EQ(back.post.contacts[0].environment_instance_id, "work-table");
-  EXPECT_EQ(back.path.size(), 2u);
-  EXPECT_FALSE(back.pre_in_scene);
-}
-
-TEST(Conversions, FaceIndicesBeyondIntAreRejected) {
-  msg::RelationTransition m = to_msg(castle_scene().transition, 4);
-  m.post().contacts()[0].manipulated_face(0xFFFFFFFFu);
-  EXPECT_THROW(from_msg(m), std::invalid_argument);
-}
-
 }  // namespace
 }  // namespace apo::planner

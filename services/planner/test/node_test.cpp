@@ -18,6 +18,7 @@
 #include "apo/dds/topics.hpp"
 #include "apo/dds/writer.hpp"
 #include "apo/msg/validate.hpp"
+#include "apo/relation_classifier/msg_conversions.hpp"
 #include "conversions.hpp"
 #include "planner_node.hpp"
 #include "scenes.hpp"
@@ -42,7 +43,7 @@ msg::WorldModel world_msg(WorldModel world, std::uint64_t segment) {
 
 msg::RelationTransition transition_msg(const Scene& scene, std::uint64_t segment,
                                        std::uint64_t sequence = 1) {
-  msg::RelationTransition m = to_msg(scene.transition, segment);
+  msg::RelationTransition m = relation_classifier::to_msg(scene.transition, segment);
   m.header().stamp_ns(1'700'000'000'000'000'000ULL + segment);
   m.header().sequence_number(sequence);
   return m;
@@ -136,6 +137,24 @@ TEST_F(PlannerNodeTest, PlansEachSegmentOnceAndKeepsGoingAfterBadInput) {
   EXPECT_TRUE(received_[4].empty());
   EXPECT_EQ(participant_.health().snapshot().dropped_invalid, dropped_before + 1);
   EXPECT_EQ(received_[5].front().status(), msg::PLAN_OK);
+}
+
+TEST_F(PlannerNodeTest, AFailedTransitionGivesAFailedPlanThatSaysWhy) {
+  Scene castle =
+      SceneBuilder().from_warehouse("castle-1", {at(0.0, 0.0, 0.10), at(0.0, 0.0, 0.04)});
+  castle.transition.status = relation_classifier::TransitionStatus::kFailed;
+  castle.transition.reason = "no path from S to A";
+  castle.transition.path.clear();
+  worlds_.write(world_msg(castle.post, 1));
+  transitions_.write(transition_msg(castle, 1));
+  ASSERT_TRUE(wait_for_plans(1));
+  const msg::TaskPlan& plan = received_[1].front();
+  EXPECT_EQ(plan.status(), msg::PLAN_FAILED);
+  EXPECT_EQ(plan.reason(), "transition failed: no path from S to A");
+  EXPECT_EQ(plan.manipulated_instance_id(), "castle-1");
+  EXPECT_TRUE(plan.steps().empty());
+  // Not the planner's own error: nothing is recorded against it.
+  EXPECT_EQ(participant_.health().snapshot().last_error, "");
 }
 
 TEST_F(PlannerNodeTest, WaitsForThePostWorldModel) {

@@ -554,6 +554,59 @@ TEST(Failures, InconsistentInputNamesTheObjectAndTheProblem) {
   }
 }
 
+// --- The classifier's corrections ---
+
+// The recognizer saw a plate right above the castle's goal, where every top grasp's palm would
+// be; the transition's corrected world puts it back where it is, out of the way. (Not a
+// correction fine localization would make; it shows which poses the planner works with.)
+TEST(CorrectedWorld, TheEnvironmentIsPlannedAtItsCorrectedPoses) {
+  const Scene truth = SceneBuilder()
+                          .box("plate", {-0.40, -0.1, 0.09}, {-0.27, 0.1, 0.10})
+                          .from_warehouse("castle-1", {at(0.0, 0.0, 0.10), at(0.0, 0.0, 0.04)});
+  const TaskPlan expected = truth.plan();
+  ASSERT_TRUE(expected.ok()) << expected.reason;
+  ASSERT_EQ(expected.grasp.id, "top_center");
+
+  Scene observed = truth;
+  const Pose X_WP = truth.post.find("plate")->X_WO;
+  const Pose X_WP_observed = at(0.005, 0.0, 0.095);
+  for (WorldModel* w : {&observed.pre, &observed.post}) {
+    w->find("plate")->X_WO = X_WP_observed;
+  }
+  const TaskPlan uncorrected = observed.plan();
+  ASSERT_FALSE(uncorrected.rejected_grasps.empty());
+  EXPECT_EQ(uncorrected.rejected_grasps[0].grasp_id, "top_center");
+  EXPECT_NE(uncorrected.rejected_grasps[0].reason.find("hits plate"), std::string::npos)
+      << uncorrected.rejected_grasps[0].reason;
+
+  relation_classifier::CorrectedObject plate;
+  plate.instance_id = "plate";
+  plate.model_id = "fixture_plate";
+  plate.X_WO_observed = X_WP_observed;
+  plate.X_WO = X_WP;
+  observed.transition.world.push_back(plate);
+  const TaskPlan plan = observed.plan();
+  ASSERT_TRUE(plan.ok()) << plan.reason;
+  EXPECT_EQ(plan.grasp.id, "top_center");
+  EXPECT_TRUE(plan.rejected_grasps.empty());
+  ASSERT_EQ(kinds(plan), kinds(expected));
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    EXPECT_TRUE(near(plan.steps[i].goal_X_WO, expected.steps[i].goal_X_WO)) << i;
+  }
+}
+
+TEST(CorrectedWorld, AFailedTransitionIsNotPlanned) {
+  Scene scene = SceneBuilder().from_warehouse("castle-1", {at(0.0, 0.0, 0.10), at(0.0, 0.0, 0.04)});
+  scene.transition.status = relation_classifier::TransitionStatus::kFailed;
+  scene.transition.reason = "the contacts admit no consistent configuration";
+  const TaskPlan plan = scene.plan();
+  EXPECT_FALSE(plan.ok());
+  EXPECT_EQ(plan.failure, PlanFailure::kTransitionFailed);
+  EXPECT_EQ(plan.reason, "transition failed: the contacts admit no consistent configuration");
+  EXPECT_TRUE(plan.steps.empty());
+  EXPECT_EQ(plan.manipulated_instance_id, "castle-1");
+}
+
 TEST(Params, OffsetsAreConfigurable) {
   const Pose goal = at(0.0, 0.0, 0.04);
   const Scene scene = SceneBuilder().from_warehouse("castle-1", {at(0.0, 0.0, 0.10), goal});

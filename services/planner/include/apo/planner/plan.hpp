@@ -42,11 +42,12 @@ enum class PlanStatus { kOk, kFailed };
 /// Why a plan failed.
 enum class PlanFailure {
   kNone,
-  kInvalidInput,  // the transition or world models are inconsistent (names the object)
-  kNothingToDo,   // the object did not move
-  kNoChain,       // no task model and no chain of them in the procedure graph
-  kGeometry,      // a demon cannot fill a slot (e.g. no attaching motion exists)
-  kNoGrasp,       // every candidate grasp collides or does not fit the gripper
+  kInvalidInput,      // the transition or world models are inconsistent (names the object)
+  kNothingToDo,       // the object did not move
+  kNoChain,           // no task model and no chain of them in the procedure graph
+  kGeometry,          // a demon cannot fill a slot (e.g. no attaching motion exists)
+  kNoGrasp,           // every candidate grasp collides or does not fit the gripper
+  kTransitionFailed,  // the classifier could not identify the transition (its reason follows)
 };
 
 /// A candidate grasp the planner rejected, and why.

@@ -34,6 +34,11 @@ namespace apo::planner {
 /// detach and transport; workcell fixed objects missing from a world are added) along every
 /// step (grasp.hpp).
 ///
+/// The world models are the recognizer's; the planner works in them with the poses the
+/// classifier's fine localization corrected (relation_classifier::corrected_world with
+/// transition.world). A transition whose status is kFailed is not planned: the plan fails
+/// (kTransitionFailed) with the reason "transition failed: " + transition.reason.
+///
 /// Never throws for bad data: an inconsistent transition or world model, a missing chain, an
 /// unfillable slot or no collision-free grasp give a failed plan whose reason names the object
 /// and the problem. Steps are kept in a plan that failed only for want of a grasp.

@@ -48,7 +48,7 @@ add_library(executor_node
 )
 target_include_directories(executor_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(executor_node
-  PUBLIC apo::executor_core apo::dds
+  PUBLIC apo::executor_core apo::relation_classifier_msg apo::dds
   PRIVATE apo_warnings)
 
 add_executable(apo-executor src/main.cpp)

@@ -5,6 +5,7 @@
 
 #include "apo/dds/conversions.hpp"
 #include "apo/msg/validate.hpp"
+#include "apo/relation_classifier/msg_conversions.hpp"
 
 namespace apo::executor {
 namespace {
@@ -24,8 +25,8 @@ std::string bounded(std::string text) {
   return text;
 }
 
-msg::Relation relation_to_msg(Relation r) { return static_cast<msg::Relation>(r); }
-Relation relation_from_msg(msg::Relation r) { return static_cast<Relation>(r); }
+msg::Relation relation_to_msg(Relation r) { return relation_classifier::to_msg(r); }
+Relation relation_from_msg(msg::Relation r) { return relation_classifier::from_msg(r); }
 
 msg::StepStatus to_msg(StepStatus status) {
   switch (status) {
@@ -115,11 +116,7 @@ msg::TaskPlan plan_to_msg(const planner::TaskPlan& plan, std::uint64_t segment_i
 }
 
 Observation observation_from_msg(const msg::RelationTransition& m) {
-  return Observation{.manipulated_instance_id = m.manipulated_instance_id(),
-                     .relation = relation_from_msg(m.post().relation()),
-                     .X_WO_pre = dds::from_msg(m.X_WO_pre()),
-                     .X_WO_post = dds::from_msg(m.X_WO_post()),
-                     .pre_in_scene = m.pre_in_scene()};
+  return observation_of(relation_classifier::from_msg(m));
 }
 
 msg::ExecutionResult to_msg(const ExecutionReport& report, std::uint64_t segment_id) {

@@ -19,7 +19,9 @@ planner::TaskPlan plan_from_msg(const msg::TaskPlan& plan);
 // frame "world".
 msg::TaskPlan plan_to_msg(const planner::TaskPlan& plan, std::uint64_t segment_id);
 
-// What the transition says the task achieved.
+// What the transition says the task achieved: observation_of the transition as
+// apo::relation_classifier_msg converts it. Throws std::invalid_argument when a face index does
+// not fit an int.
 Observation observation_from_msg(const msg::RelationTransition& transition);
 
 // Sets segment_id on the key and the header and header.frame_id "world"; header.stamp_ns and

@@ -7,7 +7,8 @@ Observation observation_of(const relation_classifier::Transition& transition) {
                      .relation = transition.post.relation,
                      .X_WO_pre = transition.X_WO_pre,
                      .X_WO_post = transition.X_WO_post,
-                     .pre_in_scene = transition.pre_in_scene};
+                     .pre_in_scene = transition.pre_in_scene,
+                     .world = transition.world};
 }
 
 std::string_view to_string(StepStatus status) {

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -81,7 +82,15 @@ void ExecutorNode::on_transition(const msg::RelationTransition& sample) {
   if (transitions_seen_[segment] == seen) {
     return;
   }
-  join_.add_observation(segment, observation_from_msg(sample));
+  try {
+    join_.add_observation(segment, observation_from_msg(sample));
+  } catch (const std::exception& e) {
+    const std::string error =
+        "dropped transition of segment " + std::to_string(segment) + ": " + e.what();
+    warn(error);
+    health_.count_invalid(error);
+    return;
+  }
   transitions_seen_[segment] = std::move(seen);
   execute_ready();
 }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "apo/relation_classifier/corrected_world.hpp"
+
 namespace apo::executor {
 
 WorldModel rebuilt_pre_world(const WorldModel& post, const Observation& observation) {
@@ -17,6 +19,17 @@ WorldModel rebuilt_pre_world(const WorldModel& post, const Observation& observat
     std::erase_if(pre.objects, [&](const ObjectInstance& o) { return o.instance_id == id; });
   }
   return pre;
+}
+
+WorldModel corrected_pre_world(const WorldModel& pre, const Observation& observation) {
+  relation_classifier::Transition transition;
+  transition.manipulated_instance_id = observation.manipulated_instance_id;
+  transition.X_WO_pre = observation.X_WO_pre;
+  transition.X_WO_post = observation.X_WO_post;
+  transition.world = observation.world;
+  WorldModel world = pre;
+  world.phase = WorldPhase::kPre;
+  return relation_classifier::corrected_world(world, transition);
 }
 
 ExecutionJoin::ExecutionJoin(WorldModel initial_scene, Clock::duration pre_world_timeout,
@@ -97,6 +110,9 @@ std::vector<ExecutionJoin::Job> ExecutionJoin::take_ready(Clock::time_point now)
     job.pre.segment_id = segment;
     job.pre.phase = WorldPhase::kPre;
     job.pre.manipulated_instance_id.reset();
+    if (job.observation) {
+      job.pre = corrected_pre_world(job.pre, *job.observation);
+    }
     job.pre_source = std::move(source);
     jobs.push_back(std::move(job));
   }

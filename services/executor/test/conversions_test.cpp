@@ -2,6 +2,7 @@
 
 #include "conversions.hpp"
 
+#include <stdexcept>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -71,12 +72,30 @@ TEST(Conversions, TheObservationIsTheTransitionsPostRelationAndPoses) {
   m.X_WO_post().position().z(0.11);
   m.X_WO_post().orientation().w(1.0);
   m.pre_in_scene(false);
+  msg::CorrectedObject block;
+  block.instance_id("block-1");
+  block.model_id("block");
+  block.X_WO_observed().orientation().w(1.0);
+  block.X_WO().position().z(0.0195);
+  block.X_WO().orientation().w(1.0);
+  msg::FaceContact on_table;
+  on_table.face(4);
+  on_table.other_instance_id("work-table");
+  block.contacts().push_back(on_table);
+  m.world().push_back(block);
   const Observation o = observation_from_msg(m);
   EXPECT_EQ(o.manipulated_instance_id, "stick-1");
   EXPECT_EQ(o.relation, relation_classifier::Relation::kH);
   EXPECT_EQ(o.X_WO_pre.translation().x(), 0.86);
   EXPECT_EQ(o.X_WO_post.translation().z(), 0.11);
   EXPECT_FALSE(o.pre_in_scene);
+  ASSERT_EQ(o.world.size(), 1u);
+  EXPECT_EQ(o.world[0].instance_id, "block-1");
+  EXPECT_EQ(o.world[0].X_WO.translation().z(), 0.0195);
+  EXPECT_EQ(o.world[0].contacts.size(), 1u);
+  // It is the classifier's conversion: the same checks.
+  m.world()[0].contacts()[0].face(0x80000000u);
+  EXPECT_THROW(observation_from_msg(m), std::invalid_argument);
 }
 
 TEST(Conversions, ResultsOfExecutionsAreValidMessages) {

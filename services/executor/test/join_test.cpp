@@ -105,6 +105,57 @@ TEST(RebuiltPreWorld, TakesOutAnObjectFromTheWarehouse) {
   EXPECT_EQ(pre.phase, WorldPhase::kPre);
 }
 
+// The observation of a transition whose fine localization moved the table 0.5 mm down and the
+// castle's pre pose to x = -0.1.
+Observation corrected() {
+  Observation o = observed();
+  relation_classifier::CorrectedObject table;
+  table.instance_id = "work-table";
+  table.model_id = "work_table";
+  table.X_WO = at(0.0, 0.0, -0.0005);
+  relation_classifier::CorrectedObject castle;
+  castle.instance_id = "castle-1";
+  castle.model_id = "castle";
+  castle.X_WO_observed = at(0.1003, 0.0, 0.041);
+  castle.X_WO = o.X_WO_post;
+  o.world = {table, castle};
+  return o;
+}
+
+TEST_F(JoinTest, EveryPreWorldHasTheCorrectedPoses) {
+  join_.add_plan(1, ok_plan(), t0_);
+  join_.add_observation(1, corrected());
+  join_.add_plan(2, ok_plan(), t0_);
+  join_.add_observation(2, corrected());
+  join_.add_world(world(1, WorldPhase::kPost, 0.3));
+  join_.add_plan(3, ok_plan(), t0_);
+  join_.add_observation(3, corrected());
+  join_.add_world(world(3, WorldPhase::kPost));
+  const auto jobs = join_.take_ready(t0_ + 2s);
+  ASSERT_EQ(jobs.size(), 3u);
+  EXPECT_EQ(jobs[0].pre_source, "initial scene");
+  EXPECT_EQ(jobs[1].pre_source, "post 1");
+  EXPECT_EQ(jobs[2].pre_source, "post 3 rebuilt (no pre world arrived)");
+  for (const ExecutionJoin::Job& job : jobs) {
+    ASSERT_NE(job.pre.find("work-table"), nullptr) << job.pre_source;
+    EXPECT_EQ(job.pre.find("work-table")->X_WO.translation().z(), -0.0005) << job.pre_source;
+    // The manipulated object is where it was before the task, not at its corrected post pose.
+    ASSERT_NE(job.pre.find("castle-1"), nullptr) << job.pre_source;
+    EXPECT_EQ(job.pre.find("castle-1")->X_WO.translation().x(), -0.1) << job.pre_source;
+    EXPECT_EQ(job.pre.phase, WorldPhase::kPre);
+    ASSERT_TRUE(job.observation.has_value());
+    EXPECT_EQ(job.observation->world.size(), 2u);
+  }
+}
+
+TEST(CorrectedPreWorld, WithoutCorrectionsThePreWorldIsKept) {
+  const WorldModel pre = world(2, WorldPhase::kPre, 0.3);
+  const WorldModel same = corrected_pre_world(pre, observed());
+  ASSERT_EQ(same.objects.size(), pre.objects.size());
+  EXPECT_EQ(same.find("castle-1")->X_WO.translation().x(), 0.3);
+  EXPECT_TRUE(same.find("work-table")->X_WO.isApprox(Pose::Identity()));
+}
+
 TEST_F(JoinTest, AFailedPlanIsHandedOutAtOnce) {
   planner::TaskPlan failed;
   failed.reason = "no chain";
@@ -117,6 +168,21 @@ TEST_F(JoinTest, AFailedPlanIsHandedOutAtOnce) {
   join_.add_observation(5, observed());
   join_.add_world(world(5, WorldPhase::kPre));
   EXPECT_TRUE(join_.take_ready(t0_).empty());
+}
+
+// The planner's answer to a failed transition is a failed plan like any other: it needs no
+// observation (the failed transition's may be empty) and is handed out at once.
+TEST_F(JoinTest, TheFailedPlanOfAFailedTransitionIsHandedOutAtOnce) {
+  planner::TaskPlan failed;
+  failed.failure = planner::PlanFailure::kTransitionFailed;
+  failed.reason = "transition failed: no path from S to F";
+  join_.add_observation(6, Observation{});
+  join_.add_plan(6, failed, t0_);
+  const auto jobs = join_.take_ready(t0_);
+  ASSERT_EQ(jobs.size(), 1u);
+  EXPECT_EQ(jobs[0].pre_source, "none");
+  EXPECT_FALSE(jobs[0].observation.has_value());
+  EXPECT_EQ(jobs[0].plan.reason, "transition failed: no path from S to F");
 }
 
 TEST(ExecutionJoin, ForgetsOldSegments) {

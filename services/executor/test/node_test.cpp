@@ -173,6 +173,61 @@ TEST_F(ExecutorNodeTest, ExecutesEachSegmentOnceAndKeepsGoingAfterBadInput) {
   EXPECT_EQ(received_[6].front().verdict(), msg::VERDICT_VERIFIED);
 }
 
+// The recognizer saw the castle 4 mm too low; the classifier's fine localization put it back on
+// the table. The block's simulation is built at the corrected pose, so the block lands where it
+// was observed; without the correction it lands 4 mm low.
+TEST_F(ExecutorNodeTest, TheSimulationIsBuiltAtTheCorrectedPoses) {
+  const Task& block = paper_tasks()[1];
+  WorldModel pre = block.pre;
+  ASSERT_NE(pre.find("castle-1"), nullptr);
+  const Pose X_WC = pre.find("castle-1")->X_WO;
+  Pose X_WC_observed = X_WC;
+  X_WC_observed.translation().z() -= 0.004;
+  pre.find("castle-1")->X_WO = X_WC_observed;
+
+  worlds_.write(world_msg(pre, 1));
+  transitions_.write(transition_msg(block, 1));
+  plans_.write(stamped(plan_to_msg(block.plan, 1), 1));
+  ASSERT_TRUE(wait_for_results(1));
+  EXPECT_EQ(received_[1].front().verdict(), msg::VERDICT_FAILED) << received_[1].front().reason();
+  EXPECT_NEAR(received_[1].front().position_error_m(), 0.004, 5e-4);
+
+  msg::RelationTransition corrected = transition_msg(block, 2);
+  msg::CorrectedObject castle;
+  castle.instance_id("castle-1");
+  castle.model_id("castle");
+  castle.X_WO_observed(dds::to_msg(X_WC_observed));
+  castle.X_WO(dds::to_msg(X_WC));
+  corrected.world().push_back(castle);
+  worlds_.write(world_msg(pre, 2));
+  transitions_.write(corrected);
+  plans_.write(stamped(plan_to_msg(block.plan, 2), 2));
+  ASSERT_TRUE(wait_for_results(2));
+  EXPECT_EQ(received_[2].front().verdict(), msg::VERDICT_VERIFIED) << received_[2].front().reason();
+  EXPECT_LT(received_[2].front().position_error_m(), 5e-4);
+}
+
+// A transition the classifier could not identify: the planner's failed plan is rejected with its
+// reason, as every failed plan is.
+TEST_F(ExecutorNodeTest, TheFailedPlanOfAFailedTransitionIsRejected) {
+  msg::RelationTransition failed = transition_msg(paper_tasks()[0], 1);
+  failed.status(msg::TRANSITION_FAILED);
+  failed.reason("the contacts admit no consistent configuration");
+  failed.path().clear();
+  transitions_.write(failed);
+  planner::TaskPlan plan;
+  plan.manipulated_instance_id = "castle-1";
+  plan.failure = planner::PlanFailure::kTransitionFailed;
+  plan.reason = "transition failed: the contacts admit no consistent configuration";
+  plans_.write(stamped(plan_to_msg(plan, 1), 1));
+  ASSERT_TRUE(wait_for_results(1));
+  const msg::ExecutionResult& r = received_[1].front();
+  EXPECT_EQ(r.verdict(), msg::VERDICT_REJECTED);
+  EXPECT_EQ(r.reason(),
+            "no plan: transition failed: the contacts admit no consistent configuration");
+  EXPECT_TRUE(r.steps().empty());
+}
+
 TEST_F(ExecutorNodeTest, WaitsForTheTransition) {
   const Task& stick = paper_tasks()[2];
   worlds_.write(world_msg(stick.pre, 1));

@@ -44,13 +44,17 @@ struct StepReport {
 enum class Verdict { kVerified, kFailed, kRejected };
 
 /// What the observation says the task achieved, against which the execution is verified: the
-/// observed post relation and pose, and where the object was before.
+/// observed post relation and pose, and where the object was before. The poses are the ones the
+/// relation classifier's fine localization corrected.
 struct Observation {
   std::string manipulated_instance_id;
   Relation relation = Relation::kS;
   Pose X_WO_pre = Pose::Identity();
   Pose X_WO_post = Pose::Identity();
   bool pre_in_scene = false;
+  /// The transition's corrected world (Transition::world): where the environment objects are;
+  /// the simulation is built at these poses (corrected_pre_world, join.hpp).
+  std::vector<relation_classifier::CorrectedObject> world;
 };
 
 /// The observation a transition describes.

@@ -5,8 +5,9 @@
 /// before it: WorldModel(k, pre), else WorldModel(k - 1, post), else for k = 1 the workcell's
 /// initial scene. When none has come `pre_world_timeout` after the plan, the post world of k
 /// stands in with the manipulated object put back where the transition says it was (or taken
-/// out, if it came from the warehouse table). A failed plan needs nothing else: it is handed out
-/// at once (and rejected).
+/// out, if it came from the warehouse table). Whichever it is, the job's pre world has the poses
+/// the classifier corrected (corrected_pre_world). A failed plan needs nothing else: it is handed
+/// out at once (and rejected).
 
 #include <chrono>
 #include <cstddef>
@@ -27,6 +28,11 @@ namespace apo::executor {
 /// The pre world rebuilt from the post world: the manipulated object at observation.X_WO_pre
 /// if it was in the scene, else removed; phase pre, nothing marked manipulated.
 WorldModel rebuilt_pre_world(const WorldModel& post, const Observation& observation);
+
+/// `pre` (phase pre) with the observation's corrected poses: every object observation.world
+/// lists at its corrected pose, the manipulated object at observation.X_WO_pre
+/// (relation_classifier::corrected_world). Unchanged when observation.world is empty.
+WorldModel corrected_pre_world(const WorldModel& pre, const Observation& observation);
 
 class ExecutionJoin {
  public:

@@ -12,6 +12,7 @@
 #include "apo/common/model_library.hpp"
 #include "apo/common/params.hpp"
 #include "apo/common/workcell.hpp"
+#include "apo/relation_classifier/observation_correction.hpp"
 #include "apo/common/world_model.hpp"
 #include "apo/relation_classifier/identification.hpp"
 #include "apo/relation_classifier/json.hpp"
@@ -21,13 +22,14 @@ namespace apo::relation_classifier {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: apo classify [--models DIR] [--workcell FILE] [--pre FILE] FILE|-\n"
+    "usage: apo classify [--models DIR] [--workcell FILE] [--pre FILE] [--no-correction] FILE|-\n"
     "  Classifies the assembly relation of a world model's manipulated object (and the path\n"
     "  from its pre relation), or of bare contact normals {\"normals\": [[x, y, z], ...]}.\n"
     "  FILE - reads standard input. Prints JSON on standard output.\n"
     "  --models DIR     object models (default: the source tree's deploy/models)\n"
     "  --workcell FILE  workcell with the start places (default: deploy/workcells/paper.json)\n"
-    "  --pre FILE       the pre world model (default: the object came from the warehouse)\n";
+    "  --pre FILE       the pre world model (default: the object came from the warehouse)\n"
+    "  --no-correction  use the observed poses as they are (no fine localization or repair)\n";
 
 class UsageError : public std::invalid_argument {
  public:
@@ -39,6 +41,7 @@ struct Options {
   std::filesystem::path models = RelationClassifierParams::default_model_directory();
   std::filesystem::path workcell = RelationClassifierParams::default_workcell_file();
   std::optional<std::filesystem::path> pre;
+  bool correct = true;
   bool help = false;
 };
 
@@ -59,6 +62,8 @@ Options parse(const std::vector<std::string>& args) {
       o.models = value();
     } else if (a == "--workcell") {
       o.workcell = value();
+    } else if (a == "--no-correction") {
+      o.correct = false;
     } else if (a == "--pre") {
       o.pre = value();
     } else if (a.size() > 1 && a[0] == '-') {
@@ -111,7 +116,16 @@ nlohmann::json classify_world(const WorldModel& post, const Options& options,
     throw InputError(source + ": no manipulated object is marked (key \"manipulated\")");
   }
   const Scene scene = make_scene(post, *post.manipulated_instance_id, shapes, source);
-  const RelationState state = identify_relation(scene);
+  // As the service does: the observation corrected from its contacts (against the pre world as
+  // observed, or the workcell's scene), unless --no-correction.
+  FineLocalizationParams correction;
+  correction.enabled = options.correct;
+  const CorrectionState before =
+      pre ? observed_correction_state(*pre, &workcell) : observed_correction_state(post, &workcell);
+  const Transition t = correct_task(pre ? &*pre : nullptr, post, before, shapes, &workcell,
+                                    IdentificationParams{}, correction)
+                           .transition;
+  const RelationState& state = t.post;
 
   nlohmann::json j = relation_state_to_json(state);
   j["manipulated_instance_id"] = scene.instance_id;
@@ -123,24 +137,23 @@ nlohmann::json classify_world(const WorldModel& post, const Options& options,
     contacts.push_back(contact_to_json(c, &scene.shape->shape(), &other_shape->shape()));
   }
   j["contacts"] = std::move(contacts);
-  try {
-    const Transition t = identify_transition(pre ? &*pre : nullptr, post, shapes, &workcell);
-    const nlohmann::json tj = transition_to_json(t);
+  const nlohmann::json tj = transition_to_json(t);
+  const bool no_path = t.status != TransitionStatus::kOk && t.reason.rfind("no path: ", 0) == 0;
+  if (no_path) {
+    j["path_error"] = t.reason.substr(9);
+  } else if (t.status != TransitionStatus::kOk) {
+    j["status"] = tj.at("status");
+    j["reason"] = tj.at("reason");
+  } else {
     for (const char* key : {"pre_in_scene", "X_WO_pre", "pre", "path"}) {
       j[key] = tj.at(key);
     }
-    // What the fine localization and the repair say, when they said anything.
-    if (t.status != TransitionStatus::kOk) {
-      j["status"] = tj.at("status");
-      j["reason"] = tj.at("reason");
+  }
+  j["X_WO_post"] = tj.at("X_WO_post");
+  for (const char* key : {"world", "repairs"}) {
+    if (!tj.at(key).empty()) {
+      j[key] = tj.at(key);
     }
-    for (const char* key : {"world", "repairs"}) {
-      if (!tj.at(key).empty()) {
-        j[key] = tj.at(key);
-      }
-    }
-  } catch (const PathError& e) {
-    j["path_error"] = e.what();
   }
   return j;
 }

@@ -160,7 +160,16 @@ TEST(relation_classify_command, BadInputExitsWithOne) {
   const TempFile sunk(
       world_model_to_json(world({table(), object("block-1", "block", at(0, 0, 0.015))}, "block-1"))
           .dump());
+  // 5 mm inside the table: beyond what a correction may fix, so no consistent configuration.
   r = run({sunk.path()});
+  EXPECT_EQ(r.code, 0) << r.err;
+  const nlohmann::json sunk_out = nlohmann::json::parse(r.out);
+  EXPECT_EQ(sunk_out.at("status"), "failed");
+  EXPECT_NE(sunk_out.at("reason").get<std::string>().find("penetrates 'work-table'"),
+            std::string::npos)
+      << r.out;
+  // As observed (Part I), it is bad input.
+  r = run({"--no-correction", sunk.path()});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("penetrates 'work-table'"), std::string::npos) << r.err;
 

@@ -1,8 +1,9 @@
 // apo demo: the paper's demonstration through the whole pipeline, over real processes. The
 // sensor simulator and the five stages run as separate processes under apo launch's supervisor
 // (the launch file's services, pointed at the scenario); the demo listens on the pipeline's
-// topics, prints each task as soon as its execution result is in, judges it against the
-// simulator's ground truth file, writes a JSON summary and stops every process it started.
+// topics, prints each task as soon as its execution result is in (or its transition failed),
+// judges it against the simulator's ground truth file, writes a JSON summary and stops every
+// process it started.
 
 #include <algorithm>
 #include <chrono>
@@ -43,7 +44,8 @@ constexpr const char* kUsage =
     "Runs a demonstration scenario (default: paper, the castle onto the table, the block onto\n"
     "the castle, the stick into the block's hole) through the whole pipeline: apo-sensor-sim and\n"
     "the five stages as separate processes on DDS domain N. Prints each task when its execution\n"
-    "result is in; exits 0 only if every task was recognized and verified.\n"
+    "result is in (a task whose transition failed at once); exits 0 only if every task was\n"
+    "recognized and verified.\n"
     "  SCENARIO         a name from deploy/scenarios (paper, corner, slot, bridge, channel_a..d)\n"
     "                   or a scenario file\n"
     "  --recognizer R   pcl (default) or ppf\n"
@@ -368,7 +370,10 @@ int demo_command(int argc, char** argv) {
       dds::Reader<msg::ServiceStatus> status(participant, dds::kStatus);
       loop.on(events, [&](msg::SegmentEvent& m) { tracker.on_event(m); });
       loop.on(worlds, [&](msg::WorldModel& m) { tracker.on_world(m); });
-      loop.on(transitions, [&](msg::RelationTransition& m) { tracker.on_transition(m); });
+      loop.on(transitions, [&](msg::RelationTransition& m) {
+        tracker.on_transition(m);
+        run.print_finished();  // a failed transition ends its task
+      });
       loop.on(plans, [&](msg::TaskPlan& m) { tracker.on_plan(m); });
       loop.on(results, [&](msg::ExecutionResult& m) {
         tracker.on_result(m, dds::now_ns());

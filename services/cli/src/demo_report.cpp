@@ -49,6 +49,17 @@ std::string spaced(const std::string& letters) {
   return s;
 }
 
+bool failed(const msg::RelationTransition& t) { return t.status() == msg::TRANSITION_FAILED; }
+
+// "dropped contact 3 on castle-1.7: <reason>"
+std::string repair_text(const msg::ContactRepair& r) {
+  return std::string(r.added() ? "added" : "dropped") + " contact " +
+         std::to_string(r.contact().manipulated_face()) + " on " +
+         r.contact().environment_instance_id() + "." +
+         std::to_string(r.contact().environment_face()) +
+         (r.reason().empty() ? std::string() : ": " + r.reason());
+}
+
 const msg::ObjectInstance* find_object(const msg::WorldModel& world, const std::string& id) {
   for (const msg::ObjectInstance& o : world.objects()) {
     if (o.instance_id() == id) {
@@ -140,7 +151,7 @@ std::vector<std::uint64_t> DemoTracker::take_finished() {
     return out;
   }
   for (auto& [id, r] : records_) {
-    if (r.result && !r.reported) {
+    if (is_done(r) && !r.reported) {
       r.reported = true;
       out.push_back(id);
     }
@@ -154,8 +165,12 @@ bool DemoTracker::all_done() const {
   }
   return std::all_of(truth_->tasks.begin(), truth_->tasks.end(), [&](const TruthTask& t) {
     const auto found = records_.find(t.segment_id);
-    return found != records_.end() && found->second.result.has_value();
+    return found != records_.end() && is_done(found->second);
   });
+}
+
+bool DemoTracker::is_done(const Record& r) {
+  return r.result.has_value() || (r.transition && failed(*r.transition));
 }
 
 bool DemoTracker::all_ok() const {
@@ -228,7 +243,8 @@ DemoTracker::Judgement DemoTracker::judge(std::uint64_t segment_id) const {
     return j;
   }
   const Record& r = found->second;
-  j.done = r.result.has_value();
+  j.done = is_done(r);
+  j.transition_failed = r.transition && failed(*r.transition);
 
   // Segment boundaries against the truth.
   const msg::SegmentEvent* e = r.stable ? &*r.stable : r.ended ? &*r.ended : nullptr;
@@ -281,16 +297,28 @@ DemoTracker::Judgement DemoTracker::judge(std::uint64_t segment_id) const {
     }
   }
 
+  // The pose the classifier's fine localization corrected the moved object to.
+  if (r.transition && !j.transition_failed && !r.transition->world().empty() &&
+      r.transition->manipulated_instance_id() == truth->instance_id) {
+    const ObjectModel* model = models_.find(truth->model_id);
+    const std::vector<Eigen::Matrix3d> identity{Eigen::Matrix3d::Identity()};
+    j.corrected_error = pose_error(truth->X_WO_post, dds::from_msg(r.transition->X_WO_post()),
+                                   model != nullptr ? model->symmetries : identity);
+  }
+
   // Task recognition is the relation transition (§III): the path must be the scenario's.
   if (!r.transition) {
     j.problems.push_back("no relation transition from the relation classifier");
+  } else if (j.transition_failed) {
+    j.problems.push_back("transition failed: " + r.transition->reason());
   } else if (!truth->expected_path.empty() && path_letters(*r.transition) != truth->expected_path) {
     j.problems.push_back("relation path " + path_letters(*r.transition) +
                          " is not the scenario's " + truth->expected_path);
   } else {
     j.relation_as_expected = true;
   }
-  if (r.plan && r.plan->status() != msg::PLAN_OK) {
+  if (r.plan && r.plan->status() != msg::PLAN_OK && !j.transition_failed) {
+    // (A failed transition's plan fails for the reason already named.)
     j.problems.push_back("no plan: " + r.plan->reason());
   }
   if (r.result) {
@@ -301,8 +329,8 @@ DemoTracker::Judgement DemoTracker::judge(std::uint64_t segment_id) const {
         j.final_error_vs_truth =
             pose_error(truth->X_WO_post, dds::from_msg(r.result->final_X_WO()), model->symmetries);
       }
-    } else if (r.result->verdict() != msg::VERDICT_REJECTED || !r.plan ||
-               r.plan->status() == msg::PLAN_OK) {
+    } else if (!j.transition_failed && (r.result->verdict() != msg::VERDICT_REJECTED || !r.plan ||
+                                        r.plan->status() == msg::PLAN_OK)) {
       // A rejected failed plan is already named above.
       std::string verdict(msg::to_string(r.result->verdict()));
       std::transform(verdict.begin(), verdict.end(), verdict.begin(), ::toupper);
@@ -358,6 +386,9 @@ std::string DemoTracker::task_text(std::uint64_t segment_id) const {
       out << " as " << o->model_id();
       if (j.recognition_error) {
         out << ": " << mm_deg(*j.recognition_error) << " from the true pose";
+        if (j.corrected_error) {
+          out << ", corrected " << mm_deg(*j.corrected_error);
+        }
       }
       out << " (fit rms " << fixed(o->fit_rms_m() * 1e3, 2) << " mm, "
           << fixed(o->fit_inlier_ratio() * 100.0, 0) << " % inliers)";
@@ -368,7 +399,9 @@ std::string DemoTracker::task_text(std::uint64_t segment_id) const {
   out << '\n';
 
   out << "  relation    ";
-  if (r.transition) {
+  if (r.transition && j.transition_failed) {
+    out << "transition FAILED: " << r.transition->reason();
+  } else if (r.transition) {
     const std::string path = path_letters(*r.transition);
     out << msg::to_string(r.transition->pre().relation()) << " → "
         << msg::to_string(r.transition->post().relation()) << "  (path " << spaced(path);
@@ -381,6 +414,11 @@ std::string DemoTracker::task_text(std::uint64_t segment_id) const {
     out << "(no transition)";
   }
   out << '\n';
+  if (r.transition) {
+    for (const msg::ContactRepair& repair : r.transition->repairs()) {
+      out << "  repair      " << repair_text(repair) << '\n';
+    }
+  }
 
   out << "  plan        ";
   if (r.plan && r.plan->status() == msg::PLAN_OK) {
@@ -393,7 +431,7 @@ std::string DemoTracker::task_text(std::uint64_t segment_id) const {
   } else if (r.plan) {
     out << "FAILED (the reason is below)";
   } else {
-    out << "(no plan)";
+    out << (j.transition_failed ? "(none: the transition failed)" : "(no plan)");
   }
   out << '\n';
 
@@ -414,7 +452,7 @@ std::string DemoTracker::task_text(std::uint64_t segment_id) const {
           << " from the observed goal (" << fixed(simulated_s, 1) << " s simulated)";
     }
   } else {
-    out << "(no result)";
+    out << (j.transition_failed ? "(none: the transition failed)" : "(no result)");
   }
   out << '\n';
   for (const std::string& p : j.problems) {
@@ -484,6 +522,11 @@ nlohmann::json DemoTracker::task_json(std::uint64_t segment_id) const {
     if (j.recognition_error) {
       recognition.update(error_json(*j.recognition_error));
     }
+    recognition["corrected"] = nullptr;
+    if (j.corrected_error) {
+      recognition["corrected"] = error_json(*j.corrected_error);
+      recognition["corrected"]["X_WO"] = pose_to_json(dds::from_msg(r.transition->X_WO_post()));
+    }
   }
   out["recognition"] = recognition;
 
@@ -494,7 +537,18 @@ nlohmann::json DemoTracker::task_json(std::uint64_t segment_id) const {
     for (const char c : path) {
       steps.emplace_back(1, c);
     }
-    relation = {{"pre", msg::to_string(r.transition->pre().relation())},
+    nlohmann::json repairs = nlohmann::json::array();
+    for (const msg::ContactRepair& repair : r.transition->repairs()) {
+      repairs.push_back({{"added", repair.added()},
+                         {"manipulated_face", repair.contact().manipulated_face()},
+                         {"environment_instance_id", repair.contact().environment_instance_id()},
+                         {"environment_face", repair.contact().environment_face()},
+                         {"reason", repair.reason()}});
+    }
+    relation = {{"status", msg::to_string(r.transition->status())},
+                {"reason", r.transition->reason()},
+                {"repairs", std::move(repairs)},
+                {"pre", msg::to_string(r.transition->pre().relation())},
                 {"post", msg::to_string(r.transition->post().relation())},
                 {"path", steps},
                 {"pre_in_scene", r.transition->pre_in_scene()},
@@ -589,7 +643,7 @@ std::vector<std::string> DemoTracker::stuck_report() const {
     const auto found = records_.find(t.segment_id);
     const Record empty;
     const Record& r = found == records_.end() ? empty : found->second;
-    if (r.result) {
+    if (is_done(r)) {
       continue;
     }
     std::string where;

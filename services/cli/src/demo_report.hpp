@@ -1,10 +1,10 @@
 #pragma once
 
 // What `apo demo` makes of the pipeline's topics: per task (segment) the segmenter's events, the
-// recognizer's post world model, the classifier's transition, the planner's plan and the
-// executor's result, judged against the simulator's ground truth (read from the file it wrote,
-// never from a topic). Gives each finished task's text block and JSON, and names the stage a task
-// is stuck at.
+// recognizer's post world model, the classifier's transition (with its corrected poses and
+// contact repairs), the planner's plan and the executor's result, judged against the simulator's
+// ground truth (read from the file it wrote, never from a topic). Gives each finished task's text
+// block and JSON, and names the stage a task is stuck at.
 
 #include <cmath>
 #include <cstdint>
@@ -70,11 +70,11 @@ class DemoTracker {
   /// `received_ns`: system clock when the demo took it.
   void on_result(const msg::ExecutionResult& m, std::uint64_t received_ns);
 
-  /// Segments whose result came (and whose truth is known) and that were not returned before,
-  /// in segment order.
+  /// Segments that are done (their result came, or their transition failed: such a task fails
+  /// at once), whose truth is known and that were not returned before, in segment order.
   std::vector<std::uint64_t> take_finished();
 
-  /// True once every task of the truth has its result.
+  /// True once every task of the truth is done (its result came or its transition failed).
   bool all_done() const;
   /// True if every task of the truth is done, recognized (the right object near its true pose,
   /// the scenario's relation path) and verified, and no other segment appeared.
@@ -113,12 +113,18 @@ class DemoTracker {
     bool verified = false;
     std::vector<std::string> problems;
     std::vector<std::string> warnings;
+    bool transition_failed = false;  // the classifier could not identify the transition
     std::optional<PoseError> recognition_error;
+    // The transition's corrected X_WO_post against the truth, when fine localization corrected
+    // the world (the transition lists it).
+    std::optional<PoseError> corrected_error;
     std::optional<PoseError> final_error_vs_truth;
     std::optional<double> latency_s;
     bool ok() const { return done && recognized && relation_as_expected && verified; }
   };
 
+  // The result came, or the transition failed (no result needs to be waited for).
+  static bool is_done(const Record& r);
   const TruthTask* truth_task(std::uint64_t segment_id) const;
   Judgement judge(std::uint64_t segment_id) const;
   double frame_s(std::uint64_t frame) const;

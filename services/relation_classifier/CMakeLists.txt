@@ -3,11 +3,16 @@
 #   relation_classifier_core  the pure algorithm: contacts, the ten relations, the disassembly
 #                             simulation, the segment join (Eigen + apo_common only)
 #   relation_classifier_tool  `apo classify` (pure as well; the CLI links it)
-#   relation_classifier_node  DDS wiring and conversions
+#   relation_classifier_msg   conversions of apo/relation/transition (also the planner's and
+#                             the executor's)
+#   relation_classifier_node  DDS wiring
 #   apo-relation-classifier   the executable
 
 add_library(relation_classifier_core
   src/contacts.cpp
+  src/corrected_world.cpp
+  src/fine_localization.cpp
+  src/observation_correction.cpp
   src/identification.cpp
   src/joiner.cpp
   src/json.cpp
@@ -33,13 +38,20 @@ target_link_libraries(relation_classifier_tool
   PRIVATE apo_warnings)
 apo_register_core(relation_classifier_tool)
 
-add_library(relation_classifier_node
-  src/conversions.cpp
-  src/relation_classifier_node.cpp
-)
+# The one conversion of apo/relation/transition to and from the core types, for the classifier
+# and for the stages that read the topic (planner, executor). Its header is outside include/,
+# which is the pure core's.
+add_library(relation_classifier_msg src/conversions.cpp)
+add_library(apo::relation_classifier_msg ALIAS relation_classifier_msg)
+target_include_directories(relation_classifier_msg PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include_msg)
+target_link_libraries(relation_classifier_msg
+  PUBLIC apo::relation_classifier_core apo::dds
+  PRIVATE apo_warnings)
+
+add_library(relation_classifier_node src/relation_classifier_node.cpp)
 target_include_directories(relation_classifier_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(relation_classifier_node
-  PUBLIC apo::relation_classifier_core apo::dds
+  PUBLIC apo::relation_classifier_msg
   PRIVATE apo_warnings)
 
 add_executable(apo-relation-classifier src/main.cpp)
@@ -53,12 +65,13 @@ if(BUILD_TESTING)
     SOURCES
       test/polygon_test.cpp
       test/contacts_test.cpp
+      test/fine_localization_test.cpp
       test/identification_test.cpp
       test/joiner_test.cpp
       test/params_test.cpp
     LIBS apo::relation_classifier_core)
   apo_add_gtest(relation_classifier_tool_test
-    SOURCES test/classify_command_test.cpp
+    SOURCES test/classify_command_test.cpp test/json_test.cpp
     LIBS apo::relation_classifier_tool)
   apo_add_gtest(relation_classifier_node_test
     SOURCES test/conversions_test.cpp test/node_test.cpp

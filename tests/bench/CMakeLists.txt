@@ -70,3 +70,13 @@ if(TARGET recognizer_core AND TARGET recognizer_pcl AND TARGET sensor_sim_core)
     target_link_libraries(recognition_bench PRIVATE recognizer_ppf)
   endif()
 endif()
+
+# correction_bench: the relation classifier's observation correction (correct_task: fine
+# localization, ODL, wrong-relation repair) on seeded noisy observations of every shipped
+# scenario, against no correction and the recognizer's settling heuristic.
+if(TARGET recognizer_core AND TARGET sensor_sim_core)
+  add_executable(correction_bench correction_bench.cpp)
+  target_compile_definitions(correction_bench PRIVATE APO_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(correction_bench PRIVATE apo::relation_classifier_core
+    apo::recognizer_core apo::sensor_sim_core apo_warnings)
+endif()

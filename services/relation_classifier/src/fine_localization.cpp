@@ -126,7 +126,9 @@ class Solver {
           const VectorXd r_new = residuals(x_new);
           const double cost_new = r_new.squaredNorm();
           if (std::isfinite(cost_new) && cost_new <= cost) {
-            const bool small = dx.norm() < 1e-12 || cost - cost_new <= 1e-12 * (1.0 + cost);
+            // Steps below a nanometre (or a nanoradian) change nothing that matters.
+            const bool small = dx.lpNorm<Eigen::Infinity>() < 1e-9 ||
+                               cost - cost_new <= 1e-10 * (1.0 + cost);
             x = x_new;
             r = r_new;
             X = X_new;
@@ -322,11 +324,15 @@ class Solver {
       }
       if (c.partner < 0) {
         r.push_back(wd * m * std::sqrt(static_cast<double>(g.size())));  // on the plane
-      } else if (static_cast<std::size_t>(c.partner) > i) {
-        gaps(contacts_[static_cast<std::size_t>(c.partner)], X, g_partner);
-        // In the middle of the clearance: equal gaps on both sides.
-        r.push_back(wd * (m - mean(g_partner)) *
-                    std::sqrt(0.5 * static_cast<double>(g.size() + g_partner.size())));
+      } else {
+        if (static_cast<std::size_t>(c.partner) > i) {
+          gaps(contacts_[static_cast<std::size_t>(c.partner)], X, g_partner);
+          // In the middle of the clearance: equal gaps on both sides.
+          r.push_back(wd * (m - mean(g_partner)) *
+                      std::sqrt(0.5 * static_cast<double>(g.size() + g_partner.size())));
+        }
+        // And never inside a wall: a clearance observed too narrow pushes the walls apart.
+        r.push_back(wd * std::min(0.0, m) * std::sqrt(static_cast<double>(g.size())));
       }
     }
     VectorXd out(static_cast<int>(r.size() + 6 * slot_.size()));

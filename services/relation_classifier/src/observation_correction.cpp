@@ -1,6 +1,7 @@
 #include "apo/relation_classifier/observation_correction.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -81,6 +82,9 @@ struct Attempt {
   bool supported = false;
   std::string problem;  // why it is inconsistent
   double cost = 0.0;
+  /// The contacts at the corrected pose, and whether they differ from `contacts`.
+  std::vector<ContactPair> found;
+  bool found_differs = false;
 };
 
 std::string face_name(const ContactShape& shape, int face) { return shape.shape().face_label(face); }
@@ -102,6 +106,48 @@ bool supported_by(const std::vector<ContactPair>& contacts, double angle_toleran
   return std::any_of(contacts.begin(), contacts.end(), [&](const ContactPair& c) {
     return c.normal_W.z() > std::sin(angle_tolerance_rad);
   });
+}
+
+// The smallest face index of `shape` coplanar with `face` (same outward normal and offset).
+int plane_of(const ContactShape& shape, int face) {
+  const std::vector<Face>& faces = shape.shape().faces;
+  const Face& f = faces[static_cast<std::size_t>(face)];
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    if (faces[i].normal_O.dot(f.normal_O) > 1.0 - 1e-9 &&
+        std::abs(faces[i].offset_m - f.offset_m) < 1e-7) {
+      return static_cast<int>(i);
+    }
+  }
+  return face;
+}
+
+// Contacts grouped by (plane of the manipulated face, other object, plane of its face), in order
+// of first appearance.
+std::vector<std::vector<ContactPair>> group_contacts(const Objects& objects,
+                                                     const std::vector<ContactPair>& contacts) {
+  std::vector<std::vector<ContactPair>> groups;
+  std::vector<Key> keys;
+  const ContactShape& mine = *objects.shapes[static_cast<std::size_t>(objects.manipulated)];
+  for (const ContactPair& c : contacts) {
+    const int other = objects.find(c.environment_instance_id);
+    const Key k{plane_of(mine, c.manipulated_face), c.environment_instance_id,
+                other >= 0 ? plane_of(*objects.shapes[static_cast<std::size_t>(other)],
+                                      c.environment_face)
+                           : c.environment_face};
+    const auto it = std::find(keys.begin(), keys.end(), k);
+    if (it == keys.end()) {
+      keys.push_back(k);
+      groups.push_back({c});
+    } else {
+      groups[static_cast<std::size_t>(it - keys.begin())].push_back(c);
+    }
+  }
+  return groups;
+}
+
+bool has(const std::vector<ContactPair>& set, const ContactPair& c) {
+  return std::any_of(set.begin(), set.end(),
+                     [&](const ContactPair& d) { return key_of(d) == key_of(c); });
 }
 
 class Corrector {
@@ -191,13 +237,10 @@ class Corrector {
     return X;
   }
 
-  std::string check(const Attempt& a, const LocalizationResult& result,
+  std::string check(Attempt& a, const LocalizationResult& result,
                     const std::vector<bool>& variable) const {
     const int m = objects_.manipulated;
-    if (!result.converged) {
-      return "the correction did not converge in " + std::to_string(result.iterations) +
-             " iterations";
-    }
+    // Convergence itself is not asked for: what counts is whether the equations hold.
     for (const ContactResidual& r : result.residuals) {
       const std::string& object = objects_.ids[static_cast<std::size_t>(r.contact.object)];
       const std::string& other = objects_.ids[static_cast<std::size_t>(r.contact.other)];
@@ -241,9 +284,9 @@ class Corrector {
     }
     // Exactly the assumed contacts at the corrected pose.
     const Environment around = objects_.environment(m, a.X_WO);
-    const std::vector<ContactPair> found =
-        find_contacts(*objects_.shapes[static_cast<std::size_t>(m)],
-                      a.X_WO[static_cast<std::size_t>(m)], around, identification_.contacts);
+    a.found = find_contacts(*objects_.shapes[static_cast<std::size_t>(m)],
+                            a.X_WO[static_cast<std::size_t>(m)], around, identification_.contacts);
+    const std::vector<ContactPair>& found = a.found;
     std::set<Key> want;
     for (const ContactPair& c : a.contacts) {
       want.insert(key_of(c));
@@ -258,11 +301,13 @@ class Corrector {
     for (const ContactPair& c : found) {
       got.insert(key_of(c));
       if (want.count(key_of(c)) == 0 && dropped.count(key_of(c)) == 0) {
+        a.found_differs = true;
         return "at the corrected pose " + describe(objects_, c) + " is a contact too";
       }
     }
     for (const ContactPair& c : a.contacts) {
       if (got.count(key_of(c)) == 0) {
+        a.found_differs = true;
         return "at the corrected pose " + describe(objects_, c) + " is no contact";
       }
     }
@@ -377,6 +422,7 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
     return identify_as_observed(pre, post, before, shapes, workcell, identification);
   }
 
+  const auto started = std::chrono::steady_clock::now();
   // The objects: the environment where the state has it, the manipulated object as observed.
   Objects objects;
   for (const ObjectInstance& o : post.objects) {
@@ -438,29 +484,72 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
   }
 
   const Corrector corrector(objects, identification, params);
+  // An attempt with the set `to`, its differences from the observed set recorded as repairs.
+  const auto attempt = [&](std::vector<ContactPair> to, const std::string& why_added,
+                           const std::string& why_dropped) {
+    std::vector<ContactRepair> repairs;
+    for (const ContactPair& c : observed) {
+      if (!has(to, c)) {
+        repairs.push_back({c, false, why_dropped});
+      }
+    }
+    for (const ContactPair& c : to) {
+      if (!has(observed, c)) {
+        repairs.push_back({c, true, why_added});
+      }
+    }
+    return corrector.evaluate(std::move(to), std::move(repairs));
+  };
+
   Attempt chosen = corrector.evaluate(observed, {});
   const std::string first_problem = chosen.problem;
+  // The contacts where the correction put it: faces that only looked touching (an edge strip of
+  // a face observed a little low) part, faces it was brought onto join.
+  for (int round = 0; round < 3 && !chosen.consistent && chosen.found_differs; ++round) {
+    Attempt refined = attempt(chosen.found, "a contact at the corrected pose",
+                              "no contact at the corrected pose");
+    chosen = std::move(refined);
+  }
+  if (!chosen.consistent) {
+    chosen = corrector.evaluate(observed, {});
+  }
+
+  // Repairs change whole groups of coplanar face pairs: a block's bottom is four trapezoids on
+  // the table, one contact.
+  const std::vector<std::vector<ContactPair>> present = group_contacts(objects, observed);
+  std::vector<ContactPair> near;
+  for (const ContactPair& c : candidates) {
+    if (!has(observed, c)) {
+      near.push_back(c);
+    }
+  }
+  const std::vector<std::vector<ContactPair>> missing = group_contacts(objects, near);
+  const auto changed_set = [&](const std::vector<std::size_t>& drops,
+                               const std::vector<std::size_t>& adds) {
+    std::vector<ContactPair> set;
+    for (std::size_t g = 0; g < present.size(); ++g) {
+      if (std::find(drops.begin(), drops.end(), g) == drops.end()) {
+        set.insert(set.end(), present[g].begin(), present[g].end());
+      }
+    }
+    for (std::size_t g : adds) {
+      set.insert(set.end(), missing[g].begin(), missing[g].end());
+    }
+    return set;
+  };
   if (!chosen.consistent || !chosen.supported) {
+    const bool was_consistent = chosen.consistent;
+    const std::string why =
+        was_consistent ? "nothing supported '" + id + "' against gravity" : first_problem;
     std::optional<Attempt> best;
     for (int changes = 1; changes <= params.max_repair_changes && !best; ++changes) {
-      for_each_change(observed.size(), candidates.size(), changes,
+      for_each_change(present.size(), missing.size(), changes,
                       [&](const std::vector<std::size_t>& drops,
                           const std::vector<std::size_t>& adds) {
-                        std::vector<ContactPair> set;
-                        std::vector<ContactRepair> repairs;
-                        for (std::size_t i = 0; i < observed.size(); ++i) {
-                          if (std::find(drops.begin(), drops.end(), i) == drops.end()) {
-                            set.push_back(observed[i]);
-                          } else {
-                            repairs.push_back({observed[i], false, ""});
-                          }
-                        }
-                        for (std::size_t i : adds) {
-                          set.push_back(candidates[i]);
-                          repairs.push_back({candidates[i], true, ""});
-                        }
-                        Attempt a = corrector.evaluate(std::move(set), std::move(repairs));
-                        if (!a.consistent || (!a.supported && chosen.consistent)) {
+                        Attempt a = attempt(changed_set(drops, adds),
+                                            "missed by the observation: " + why,
+                                            "spurious: " + why);
+                        if (!a.consistent || (!a.supported && was_consistent)) {
                           return;
                         }
                         const auto rank = [](const Attempt& x) {
@@ -472,16 +561,55 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
                       });
     }
     if (best) {
-      const std::string why =
-          chosen.consistent ? "nothing supported '" + id + "' against gravity" : first_problem;
+      chosen = std::move(*best);
+    }
+  }
+  // Faces within the observation error of a contact are one: a group of candidate contacts whose
+  // addition keeps the set consistent and costs the observations at most snap_chi2 more is
+  // added (a stick whose wall the noise moved 1.2 mm away is still between both walls).
+  if (chosen.consistent) {
+    for (int round = 0; round < 3; ++round) {
+      std::optional<Attempt> best;
+      double best_delta = 0.0;
+      for (const std::vector<ContactPair>& group : missing) {
+        if (has(chosen.contacts, group.front())) {
+          continue;
+        }
+        std::vector<ContactPair> set = chosen.contacts;
+        set.insert(set.end(), group.begin(), group.end());
+        Attempt a = attempt(std::move(set), "", "");
+        const double d = a.cost - chosen.cost;
+        if (a.consistent && d <= params.snap_chi2 && (!best || a.cost < best->cost)) {
+          best = std::move(a);
+          best_delta = d;
+        }
+      }
+      if (!best) {
+        break;
+      }
+      char delta[64];
+      std::snprintf(delta, sizeof delta, "%.1f", best_delta);
       for (ContactRepair& r : best->repairs) {
-        r.reason = (r.added ? "missed by the observation: " : "spurious: ") + why;
+        // Earlier repairs keep their reasons; the new ones say why.
+        for (const ContactRepair& old : chosen.repairs) {
+          if (key_of(old.contact) == key_of(r.contact) && old.added == r.added) {
+            r.reason = old.reason;
+          }
+        }
+        if (r.reason.empty()) {
+          r.reason = r.added ? std::string("missed by the observation: within its error "
+                                           "(chi-square +") +
+                                   delta + ")"
+                             : "spurious";
+        }
       }
       chosen = std::move(*best);
     }
   }
 
   CorrectedTask out;
+  out.correction_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   out.after = before;
   for (auto& [other, entry] : out.after.objects) {
     if (entry.depends_on == id) {

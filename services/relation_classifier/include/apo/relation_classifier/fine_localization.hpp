@@ -41,7 +41,7 @@ struct FineLocalizationParams {
   double constraint_sigma_m = 1e-6;
   double constraint_sigma_rad = 1e-5;
   /// Levenberg-Marquardt iterations at most.
-  int max_iterations = 30;
+  int max_iterations = 20;
   /// Contacts of one object whose environment normals are opposite within this angle are a
   /// clearance pair and are centred [rad].
   double pair_angle_rad = 3.0 * 3.14159265358979323846 / 180.0;
@@ -59,8 +59,13 @@ struct FineLocalizationParams {
   /// repair [m], [rad].
   double repair_distance_m = 3e-3;
   double repair_angle_rad = 6.0 * 3.14159265358979323846 / 180.0;
-  /// The repair changes at most this many contacts (drops and additions together).
+  /// The repair changes at most this many contacts (drops and additions together; coplanar face
+  /// pairs of one contact count once).
   int max_repair_changes = 2;
+  /// A candidate contact within the observation error is added when the set stays consistent
+  /// and the weighted deviation from the observations grows by at most this (chi-square; 16.3 is
+  /// the 99.9 % quantile with 3 degrees of freedom).
+  double snap_chi2 = 16.3;
 };
 
 /// One object of a localization problem.

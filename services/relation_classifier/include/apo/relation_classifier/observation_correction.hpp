@@ -71,6 +71,8 @@ struct CorrectedTask {
   Transition transition;
   /// The state after the task, for the next one.
   CorrectionState after;
+  /// Wall time of the correction and the repair alone (before the path is identified) [s].
+  double correction_time_s = 0.0;
 };
 
 /// Corrects the task whose post world is `post` against `before` and identifies its transition

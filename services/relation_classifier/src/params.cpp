@@ -75,7 +75,8 @@ void read_correction_params(ParamReader& reader, FineLocalizationParams& params)
         {"max_correction_m", &params.max_correction_m},
         {"max_correction_rad", &params.max_correction_rad},
         {"repair_distance_m", &params.repair_distance_m},
-        {"repair_angle_rad", &params.repair_angle_rad}}) {
+        {"repair_angle_rad", &params.repair_angle_rad},
+        {"snap_chi2", &params.snap_chi2}}) {
     if (r.read(key, *value)) {
       require_positive(r, key, *value);
     }

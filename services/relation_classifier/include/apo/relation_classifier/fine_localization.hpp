@@ -57,7 +57,7 @@ struct FineLocalizationParams {
   double max_correction_rad = 5.0 * 3.14159265358979323846 / 180.0;
   /// Faces this near to parallel and this near to each other are candidate missed contacts of the
   /// repair [m], [rad].
-  double repair_distance_m = 3e-3;
+  double repair_distance_m = 5e-3;
   double repair_angle_rad = 6.0 * 3.14159265358979323846 / 180.0;
   /// The repair changes at most this many contacts (drops and additions together; coplanar face
   /// pairs of one contact count once).

@@ -36,7 +36,7 @@ void read_identification_params(ParamReader& reader, IdentificationParams& param
 /// observation_sigma_rad, constraint_sigma_m, constraint_sigma_rad, max_iterations,
 /// pair_angle_rad, residual_tolerance_m, residual_tolerance_rad, penetration_tolerance_m,
 /// max_correction_m, max_correction_rad, repair_distance_m, repair_angle_rad,
-/// max_repair_changes) of `reader` into `params`; missing keys keep their values.
+/// max_repair_changes, snap_chi2) of `reader` into `params`; missing keys keep their values.
 /// @throws ParamError on wrong types, unknown keys, or values out of range.
 void read_correction_params(ParamReader& reader, FineLocalizationParams& params);
 

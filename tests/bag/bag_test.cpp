@@ -320,6 +320,16 @@ TEST(BagTest, DamagedFilesGiveClearErrorsOnEveryVerb) {
   std::tie(code, out) = run_bag({"play", corrupt, "--rate", "100"});
   EXPECT_EQ(code, 1) << out;
   EXPECT_NE(out.find("CRC mismatch"), std::string::npos) << out;
+  // reindex cannot repair a corrupt chunk, only leave it out of the index: it says so and exits
+  // 1, and the file is then readable without that chunk but still fails check.
+  std::tie(code, out) = run_bag({"reindex", corrupt});
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("CRC mismatch"), std::string::npos) << out;
+  EXPECT_NE(out.find("after reindexing"), std::string::npos) << out;
+  std::tie(code, out) = run_bag({"check", corrupt});
+  EXPECT_EQ(code, 1) << out;
+  std::tie(code, out) = run_bag({"cat", corrupt});
+  EXPECT_EQ(code, 0) << out;
 
   // Not MCAP, and no file at all.
   for (const auto& verb : {"info", "check", "cat", "play", "reindex"}) {
@@ -509,8 +519,7 @@ TEST(BagTest, ReplayedSensorTopicsGiveAFreshPipelineTheSameTransitionsAndPlans) 
   std::vector<std::unique_ptr<Process>> stages;
   const auto stage = [&](const std::string& exe, const std::string& config) {
     stages.push_back(std::make_unique<Process>(
-        std::vector<std::string>{bin(exe), "--config", src + "/services/" + config},
-        domain_env()));
+        std::vector<std::string>{bin(exe), "--config", src + "/services/" + config}, domain_env()));
   };
   stage("apo-segmenter", "segmenter/config/segmenter.json");
   stage("apo-recognizer-pcl", "recognizer/config/recognizer_pcl.json");

@@ -41,7 +41,8 @@ constexpr const char* kUsage =
     "         [--wait-for-readers N] [--wait-timeout S] [--ack-timeout S]\n"
     "                                        inject a recording with its timing and QoS\n"
     "  info FILE [--json]                    topics, types, counts, time range, size, compression\n"
-    "  reindex FILE                          restore the summary of a cut-off recording\n"
+    "  reindex FILE                          restore the summary of a cut-off recording (exit 1\n"
+    "                                        if it still fails check)\n"
     "  check FILE                            verify the file's structure and every CRC\n"
     "  cat FILE [--topics T ...] [--full] [--count N]\n"
     "                                        print the messages as JSON lines\n"
@@ -279,6 +280,19 @@ int reindex(const CommandLine& args) {
               << " after its last complete record dropped";
   }
   std::cout << std::endl;
+  if (!r.repaired()) {
+    // A corrupt chunk cannot be repaired, only left out of the index: the file still fails
+    // `check`, and a script must not take it for sound.
+    for (const std::string& p : r.remaining) {
+      std::cerr << "[error] " << p << "\n";
+    }
+    std::cerr << "apo bag reindex: " << file << ": " << r.remaining.size()
+              << (r.remaining.size() == 1 ? " problem remains" : " problems remain")
+              << " after reindexing (apo bag check lists them); the file is readable without "
+                 "the chunks left out"
+              << std::endl;
+    return 1;
+  }
   return 0;
 }
 

@@ -1,5 +1,6 @@
 #include "apo/recorder/reindex.hpp"
 
+#include "apo/recorder/check.hpp"
 #include "apo/recorder/crc32.hpp"
 #include "bytes.hpp"
 #include "input_file.hpp"
@@ -66,6 +67,7 @@ ReindexReport reindex(const std::filesystem::path& path) {
   report.bytes_dropped = report.old_size - cut;
   report.chunks = chunk_indexes.size();
   report.messages = scan.statistics.message_count;
+  report.remaining = check_file(path).problems;
   return report;
 }
 

@@ -126,6 +126,7 @@ TEST_P(TruncationTest, ACutFileIsReadableToItsLastCompleteChunkAndReindexRestore
     EXPECT_EQ(report.was_truncated, cut < data_end + 13);
     EXPECT_TRUE(report.problems.empty()) << report.problems.front();
     EXPECT_EQ(report.messages, expected);
+    EXPECT_TRUE(report.repaired()) << report.remaining.front();
     const CheckReport check = check_file(path);
     EXPECT_TRUE(check.ok()) << check.problems.front();
     const McapReader restored(path);
@@ -169,6 +170,7 @@ TEST(DamageTest, ACrashedRecordingKeepsItsWrittenChunks) {
   const ReindexReport report = reindex(dir / "crashed.mcap");
   EXPECT_EQ(report.chunks, 3u);
   EXPECT_EQ(report.messages, 60u);
+  EXPECT_TRUE(report.repaired());
   EXPECT_TRUE(check_file(dir / "crashed.mcap").ok());
   EXPECT_EQ(count_messages(McapReader(dir / "crashed.mcap")), 60u);
   w.close();
@@ -260,6 +262,14 @@ TEST(DamageTest, ACorruptChunkIsACrcErrorAndReindexLeavesItOut) {
   const ReindexReport report = reindex(dir / "a.mcap");
   ASSERT_FALSE(report.problems.empty());
   EXPECT_NE(report.problems.front().find("CRC mismatch"), std::string::npos);
+  // The corrupt chunk is still in the data section: the file is readable but not sound, and the
+  // report says so (apo bag reindex then exits 1).
+  EXPECT_FALSE(report.repaired());
+  const CheckReport after = check_file(dir / "a.mcap");
+  EXPECT_EQ(report.remaining, after.problems);
+  ASSERT_FALSE(after.ok());
+  EXPECT_NE(after.problems.front().find("CRC mismatch"), std::string::npos)
+      << after.problems.front();
   const McapReader repaired(dir / "a.mcap");
   EXPECT_EQ(count_messages(repaired), total - in_first_chunk);
   EXPECT_GT(in_first_chunk, 0u);
@@ -296,7 +306,7 @@ TEST(DamageTest, ACorruptSummaryIsNamedAndReindexRebuildsIt) {
   EXPECT_NE(error.find("summary CRC mismatch"), std::string::npos) << error;
   EXPECT_NE(error.find("reindex"), std::string::npos) << error;
   EXPECT_FALSE(check_file(dir / "a.mcap").ok());
-  reindex(dir / "a.mcap");
+  EXPECT_TRUE(reindex(dir / "a.mcap").repaired());
   EXPECT_TRUE(check_file(dir / "a.mcap").ok());
   EXPECT_EQ(count_messages(McapReader(dir / "a.mcap")), 100u);
 }

@@ -3,7 +3,8 @@
 /// Restores the summary of an MCAP file whose end is lost (a recording cut off by a crash) or
 /// whose summary is corrupt: the data section is scanned, cut after its last complete record,
 /// the message indexes of the last chunk are completed, and Data End, a new summary and the
-/// footer are written. The file is changed in place.
+/// footer are written. The file is changed in place, then checked (`check_file`): what the check
+/// still finds is reported in `remaining`.
 
 #include <cstdint>
 #include <filesystem>
@@ -22,6 +23,10 @@ struct ReindexReport {
   /// Chunks left out of the index because they are unreadable (CRC mismatch, ...), and other
   /// problems found; each names its offset.
   std::vector<std::string> problems;
+  /// What `check_file` still finds in the rewritten file (a corrupt chunk stays in the data
+  /// section: it is only left out of the index); empty when the file is now sound.
+  std::vector<std::string> remaining;
+  bool repaired() const { return remaining.empty(); }
 };
 
 /// @throws McapError if the file is not MCAP or ends within its header, or on an I/O error.

@@ -9,7 +9,7 @@
 #include "apo/dds/topics.hpp"
 #include "apo/msg/validate.hpp"
 #include "apo/relation_classifier/identification.hpp"
-#include "conversions.hpp"
+#include "apo/relation_classifier/msg_conversions.hpp"
 
 namespace apo::relation_classifier {
 namespace {

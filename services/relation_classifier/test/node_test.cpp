@@ -13,7 +13,7 @@
 #include "apo/dds/reader.hpp"
 #include "apo/dds/topics.hpp"
 #include "apo/dds/writer.hpp"
-#include "conversions.hpp"
+#include "apo/relation_classifier/msg_conversions.hpp"
 #include "relation_classifier_node.hpp"
 #include "scenes.hpp"
 

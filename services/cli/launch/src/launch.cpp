@@ -27,7 +27,8 @@ constexpr std::string_view kUsage =
     "over $NOTIFY_SOCKET as under systemd, and failed ones are restarted. SIGINT or SIGTERM\n"
     "stops them all.\n"
     "\n"
-    "  --print        print each service's expanded command line and exit\n"
+    "  --print        print each service's expanded command line and exit (status 2 if a\n"
+    "                 program does not exist)\n"
     "  --only NAMES   run only these services (comma-separated; may be repeated)\n"
     "  -h, --help     show this help\n";
 
@@ -148,7 +149,18 @@ int main(int argc, char** argv) {
     }
     if (print) {
       print_services(file);
-      return 0;
+      // The command lines are shown either way; a program that is not there is named, as
+      // `apo launch FILE` would refuse to start, and the exit status says so.
+      bool all_found = true;
+      for (const ServiceSpec& spec : file.services) {
+        try {
+          resolve_executable(file, spec);
+        } catch (const LaunchFileError& e) {
+          std::cerr << "apo launch: " << e.what() << '\n';
+          all_found = false;
+        }
+      }
+      return all_found ? 0 : kUsageError;
     }
     return supervise(file);
   } catch (const LaunchFileError& e) {

@@ -45,6 +45,13 @@ std::string format_seconds(double s) {
   return text;
 }
 
+// "5.0", "0.4", "12.3": the watchdog's message gives the silence with one decimal.
+std::string format_tenths(double s) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.1f", s);
+  return text;
+}
+
 void log(const std::string& text) { write_all(STDERR_FILENO, "[launch] " + text + "\n"); }
 
 // Exit by one of these counts as a clean stop, as in systemd.
@@ -175,6 +182,7 @@ struct Service {
   bool up = false;      // this instance reported READY=1 (or is simple)
   bool was_up = false;  // some instance was up: counts for the launcher's own READY=1
   TimePoint up_at{};
+  TimePoint last_keep_alive{};  // READY=1 or the last WATCHDOG=1 of this instance
   StopReason stop_reason = StopReason::kNone;
   std::optional<TimePoint> restart_at;
   std::optional<TimePoint> ready_deadline;
@@ -385,6 +393,7 @@ class Supervisor {
       service.state = State::kRunning;
     }
     if (service.spec->watchdog_s > 0.0) {
+      service.last_keep_alive = now;
       service.watchdog_deadline = now + from_seconds(service.spec->watchdog_s);
     }
   }
@@ -455,12 +464,14 @@ class Supervisor {
       log(service.name() + " reports errno " + value);
     } else if (key == "WATCHDOG" && value == "1") {
       if (service.watchdog_deadline) {
+        service.last_keep_alive = now;
         service.watchdog_deadline = now + from_seconds(service.spec->watchdog_s);
       }
     } else if (key == "WATCHDOG" && value == "trigger") {
       if (service.alive() && service.state != State::kStopping) {
-        log(service.name() + " asked for a watchdog failure, sending SIGABRT" + service.with_pid());
-        stop(service, StopReason::kWatchdog, SIGABRT, now);
+        log("watchdog: " + service.name() +
+            " asked for a watchdog failure (WATCHDOG=trigger); killed" + service.with_pid());
+        kill_for_watchdog(service, now);
       }
     }
   }
@@ -482,6 +493,13 @@ class Supervisor {
     service.watchdog_deadline.reset();
     service.kill_deadline = now + from_seconds(service.spec->stop_timeout_s);
     signal_group(service, signal);
+  }
+
+  // A hung service is killed at once: SIGKILL is the one signal a stopped (SIGSTOP) or wedged
+  // process cannot hold off. Its exit then counts as a failure and the restart policy applies.
+  void kill_for_watchdog(Service& service, TimePoint now) {
+    stop(service, StopReason::kWatchdog, SIGKILL, now);
+    service.kill_deadline.reset();
   }
 
   void on_stop_request(int signal) {
@@ -529,9 +547,11 @@ class Supervisor {
         stop(service, StopReason::kReadyTimeout, spec.stop_signal, now);
       } else if (service.state == State::kRunning && service.watchdog_deadline &&
                  *service.watchdog_deadline <= now) {
-        log(service.name() + " watchdog timeout: no WATCHDOG=1 within " +
-            format_seconds(spec.watchdog_s) + " s, sending SIGABRT" + service.with_pid());
-        stop(service, StopReason::kWatchdog, SIGABRT, now);
+        const double silent_s =
+            std::chrono::duration<double>(now - service.last_keep_alive).count();
+        log("watchdog: " + service.name() + " sent no keep-alive for " + format_tenths(silent_s) +
+            " s; killed" + service.with_pid());
+        kill_for_watchdog(service, now);
       } else if (service.state == State::kStopping && service.kill_deadline &&
                  *service.kill_deadline <= now) {
         log(service.name() + " did not stop within " + format_seconds(spec.stop_timeout_s) +

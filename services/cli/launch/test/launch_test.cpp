@@ -3,8 +3,10 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -219,10 +221,11 @@ TEST_F(LaunchTest, WatchdogExpiryRestartsTheService) {
   healthy["watchdog_s"] = 0.4;
   const auto file = write_launch_file(Json::array({hanging, healthy}));
   CapturedProcess launcher({launcher_path(), file}, env());
-  ASSERT_TRUE(launcher.wait_for("[launch] hanging watchdog timeout: no WATCHDOG=1 within 0.4 s"))
-      << launcher.output();
+  const auto killed = launcher.wait_for("[launch] watchdog: hanging sent no keep-alive for 0.");
+  ASSERT_TRUE(killed) << launcher.output();
+  EXPECT_NE(killed->find(" s; killed (pid "), std::string::npos) << *killed;
   EXPECT_TRUE(launcher.wait_for("[hanging] WATCHDOG_USEC=400000")) << launcher.output();
-  ASSERT_TRUE(launcher.wait_for("[launch] hanging exited with signal 6, restarting"))
+  ASSERT_TRUE(launcher.wait_for("[launch] hanging exited with signal 9, restarting"))
       << launcher.output();
   ASSERT_TRUE(launcher.wait_for_count("[launch] hanging ready", 2)) << launcher.output();
   // The one that keeps pinging is left alone.
@@ -230,6 +233,53 @@ TEST_F(LaunchTest, WatchdogExpiryRestartsTheService) {
   EXPECT_EQ(read_pids(pids_file("healthy")).size(), 1u);
   launcher.send_signal(SIGINT);
   EXPECT_EQ(launcher.wait_exit(), 0) << launcher.output();
+}
+
+TEST_F(LaunchTest, WatchdogKillsAStoppedServiceAndRestartsIt) {
+  // A SIGSTOPped process cannot act on SIGTERM or SIGABRT; the watchdog's SIGKILL still ends it.
+  Json frozen = helper("frozen", {});
+  frozen["watchdog_s"] = 0.5;
+  const auto file = write_launch_file(Json::array({frozen}));
+  CapturedProcess launcher({launcher_path(), file}, env());
+  const auto ready = launcher.wait_for("[launch] frozen ready (pid ");
+  ASSERT_TRUE(ready) << launcher.output();
+  const pid_t first = pid_in_line(*ready);
+  ASSERT_GT(first, 0);
+  ASSERT_EQ(::kill(first, SIGSTOP), 0);
+  const auto stopped_at = std::chrono::steady_clock::now();
+  const auto killed = launcher.wait_for("[launch] watchdog: frozen sent no keep-alive for 0.", 5s);
+  ASSERT_TRUE(killed) << launcher.output();
+  EXPECT_NE(killed->find("; killed (pid " + std::to_string(first) + ")"), std::string::npos)
+      << *killed;
+  ASSERT_TRUE(launcher.wait_for("[launch] frozen exited with signal 9, restarting in 0.05 s (1/5)"))
+      << launcher.output();
+  const auto again = launcher.wait_for_line(
+      [&](std::string_view line) {
+        return line.starts_with("[launch] frozen ready (pid ") && pid_in_line(line) != first;
+      },
+      5s);
+  ASSERT_TRUE(again) << launcher.output();
+  // The last ping came at most half an interval before the stop: killed within 0.5 s of it, up
+  // again after the 0.05 s back-off.
+  EXPECT_LT(std::chrono::steady_clock::now() - stopped_at, 2s) << launcher.output();
+  EXPECT_TRUE(wait_gone(first, 0ms));
+  launcher.send_signal(SIGTERM);
+  EXPECT_EQ(launcher.wait_exit(), 0) << launcher.output();
+}
+
+TEST_F(LaunchTest, WatchdogTriggerKillsTheService) {
+  Json asking = helper("asking", {"--watchdog-trigger"});
+  asking["watchdog_s"] = 5;
+  asking["restart"] = "never";
+  const auto file = write_launch_file(Json::array({asking}));
+  CapturedProcess launcher({launcher_path(), file}, env());
+  EXPECT_EQ(launcher.wait_exit(), 1) << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] watchdog: asking asked for a watchdog failure "
+                           "(WATCHDOG=trigger); killed (pid "),
+            1u)
+      << launcher.output();
+  EXPECT_EQ(launcher.count("[launch] asking exited with signal 9, not restarting"), 1u)
+      << launcher.output();
 }
 
 TEST_F(LaunchTest, ReadyTimeoutCountsAsFailure) {
@@ -285,10 +335,13 @@ TEST_F(LaunchTest, PrintShowsExpandedCommandLines) {
             {"environment", {{"APO_DOMAIN_ID", "4"}}}};
   Json b = {{"name", "b"}, {"command", {"/bin/true"}}};
   const auto file = write_launch_file(Json::array({a, b}));
-  CapturedProcess launcher({launcher_path(), file, "--print"}, {{"APO_BIN_DIR", "/opt/apo"}});
+  const auto program = dir_.write("apo-a", "#!/bin/sh\n");
+  std::filesystem::permissions(program, std::filesystem::perms::owner_all);
+  const std::string bin = dir_.path().string();
+  CapturedProcess launcher({launcher_path(), file, "--print"}, {{"APO_BIN_DIR", bin}});
   ASSERT_EQ(launcher.wait_exit(), 0) << launcher.output();
   EXPECT_EQ(launcher.lines(),
-            (std::vector<std::string>{"a: APO_DOMAIN_ID=4 /opt/apo/apo-a --config 'two words'",
+            (std::vector<std::string>{"a: APO_DOMAIN_ID=4 " + bin + "/apo-a --config 'two words'",
                                       "b: /bin/true"}));
 }
 
@@ -339,15 +392,56 @@ TEST_F(LaunchTest, UsageErrors) {
   EXPECT_TRUE(help.wait_for("usage: apo launch FILE"));
 }
 
+TEST_F(LaunchTest, PrintReportsAProgramThatDoesNotExist) {
+  Json missing = {{"name", "missing"}, {"command", {"/nonexistent/apo-missing", "--config", "x"}}};
+  Json unknown = {{"name", "unknown"}, {"command", {"apo-no-such-program"}}};
+  Json fine = {{"name", "fine"}, {"command", {"/bin/true"}}};
+  const auto file = write_launch_file(Json::array({missing, fine, unknown}));
+  CapturedProcess print({launcher_path(), file, "--print"}, env());
+  EXPECT_EQ(print.wait_exit(), 2) << print.output();
+  // Every command line is still shown, and every missing program named.
+  EXPECT_EQ(print.count("missing: /nonexistent/apo-missing --config x"), 1u) << print.output();
+  EXPECT_EQ(print.count("fine: /bin/true"), 1u) << print.output();
+  EXPECT_EQ(print.count("apo launch: " + file +
+                        ": services[0].command[0]: \"/nonexistent/apo-missing\" is not an "
+                        "executable file"),
+            1u)
+      << print.output();
+  EXPECT_EQ(print.count("apo launch: " + file +
+                        ": services[2].command[0]: \"apo-no-such-program\" is not an executable "
+                        "file in PATH"),
+            1u)
+      << print.output();
+}
+
 TEST_F(LaunchTest, ShippedLaunchFilesParse) {
+  // Against a bin directory of stand-ins, so that this needs no service to be built: the first
+  // --print names the missing programs, which then exist, and a second --print passes.
   const std::filesystem::path dir = std::filesystem::path(APO_SOURCE_DIR) / "deploy" / "launch";
+  const std::filesystem::path bin = dir_.path() / "bin";
+  std::filesystem::create_directories(bin);
+  std::vector<std::pair<std::string, std::string>> environment = env();
+  environment.emplace_back("APO_BIN_DIR", bin.string());
   size_t files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".json") {
       continue;
     }
     ++files;
-    CapturedProcess print({launcher_path(), entry.path().string(), "--print"}, env());
+    CapturedProcess first({launcher_path(), entry.path().string(), "--print"}, environment);
+    const auto status = first.wait_exit();
+    ASSERT_TRUE(status == 0 || status == 2) << entry.path() << "\n" << first.output();
+    for (const std::string& line : first.lines()) {
+      const std::string marker = ".command[0]: \"" + bin.string() + "/";
+      const size_t at = line.find(marker);
+      if (line.starts_with("apo launch: ") && at != std::string::npos) {
+        const std::string name = line.substr(
+            at + marker.size(), line.find('"', at + marker.size()) - (at + marker.size()));
+        const auto stub = dir_.write("bin/" + name, "#!/bin/sh\n");
+        std::filesystem::permissions(stub, std::filesystem::perms::owner_all);
+      }
+    }
+    CapturedProcess print({launcher_path(), entry.path().string(), "--print"}, environment);
     EXPECT_EQ(print.wait_exit(), 0) << entry.path() << "\n" << print.output();
   }
   EXPECT_GT(files, 0u);

@@ -12,6 +12,7 @@
 //   --exit CODE         exit with CODE right after READY=1
 //   --delay-ms N        with --crash or --exit: wait N ms after READY=1 first
 //   --watchdog-pings N  send only N watchdog pings, then hang (default: ping forever)
+//   --watchdog-trigger  send WATCHDOG=trigger right after READY=1
 //   --ignore-term       ignore SIGTERM
 //   --grandchild F      fork a child that waits forever; append its pid to F
 //   --config F          accepted and ignored (stands in for a service binary in unit tests)
@@ -66,6 +67,7 @@ int main(int argc, char** argv) {
   int crash_times = -1;
   int exit_code = -1;
   long watchdog_pings = -1;
+  bool watchdog_trigger = false;
   long delay_ms = 0;
   std::string state_file;
   std::string status;
@@ -107,6 +109,8 @@ int main(int argc, char** argv) {
       delay_ms = std::atol(value().c_str());
     } else if (arg == "--watchdog-pings") {
       watchdog_pings = std::atol(value().c_str());
+    } else if (arg == "--watchdog-trigger") {
+      watchdog_trigger = true;
     } else if (arg == "--ignore-term") {
       ignore_term = true;
     } else if (arg == "--grandchild") {
@@ -149,6 +153,9 @@ int main(int argc, char** argv) {
   }
   if (!status.empty()) {
     apo::notify_status(status);
+  }
+  if (watchdog_trigger) {
+    apo::sd_notify_send("WATCHDOG=trigger");
   }
   if ((crash || exit_code >= 0) && delay_ms > 0) {
     const timespec delay{static_cast<time_t>(delay_ms / 1000), (delay_ms % 1000) * 1'000'000};

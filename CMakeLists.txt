@@ -34,11 +34,12 @@ target_compile_options(apo_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror
 include(CTest)
 enable_testing()
 
-# apo_add_gtest(NAME SOURCES... LIBS libs...): one GoogleTest executable registered with ctest.
-# Tests are discovered per test case so ctest -j runs them in parallel.
+# apo_add_gtest(NAME [SERIAL] SOURCES... LIBS libs...): one GoogleTest executable registered with
+# ctest. Tests are discovered per test case so ctest -j runs them in parallel; SERIAL runs them
+# alone (for tests that time real processes, which a loaded machine would make flaky).
 include(GoogleTest)
 function(apo_add_gtest name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main apo_warnings)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
@@ -49,6 +50,9 @@ function(apo_add_gtest name)
     ENVIRONMENT_MODIFICATION "APO_BIN_DIR=set:${PROJECT_BINARY_DIR}/bin")
   if(ARG_LABELS)
     list(APPEND props LABELS "${ARG_LABELS}")
+  endif()
+  if(ARG_SERIAL)
+    list(APPEND props RUN_SERIAL TRUE)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 TEST_PREFIX "${name}." PROPERTIES ${props})
 endfunction()

@@ -16,6 +16,7 @@
 
 #include "launch_process.hpp"
 #include "process.hpp"
+#include "test_domain.hpp"
 
 namespace apo {
 namespace {
@@ -47,7 +48,7 @@ class WatchdogTest : public ::testing::Test {
 };
 
 TEST_F(WatchdogTest, AHungStageIsKilledAndRestartedWithinItsWatchdog) {
-  const std::string domain = std::to_string(testing::test_domain());
+  const std::string domain = std::to_string(testing::claimed_domain());
   const nlohmann::json file = {
       {"name", "watchdog"},
       {"environment",

@@ -1,6 +1,6 @@
 # Supervision over real processes: `apo status` against running stages (status_test) and the
 # launcher's watchdog killing and restarting a hung stage (watchdog_test). Each test case runs in
-# a process of its own and so on a DDS domain of its own (tests/support: test_domain()).
+# a process of its own and so on a DDS domain of its own (test_domain.hpp: claimed_domain()).
 if(TARGET apo-relation-classifier AND TARGET apo-planner AND TARGET apo-segmenter)
   # Serial: the 2 s death deadline is about the status tool, not about a loaded machine.
   apo_add_gtest(status_test SERIAL

@@ -150,6 +150,19 @@ std::string escape_dollars(const std::string& text) {
   return out;
 }
 
+// The settings of systemd/hardening.conf without its comments, as deploy_files.cmake puts them
+// into the units.
+std::string hardening_settings() {
+  std::istringstream in(read_file(template_dir() / "hardening.conf"));
+  std::string settings;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && std::isalpha(static_cast<unsigned char>(line[0]))) {
+      settings += line + "\n";
+    }
+  }
+  return settings;
+}
+
 TEST(SystemdUnitsTest, AlwaysPresentUnitsAreGenerated) {
   const auto units = generated_units();
   for (const char* unit : {"apo.target", "apo-discovery.service"}) {
@@ -195,6 +208,59 @@ TEST_P(UnitTest, HasTheProjectSettings) {
     EXPECT_EQ(file.get("Service", "WatchdogSec"), "5");
     EXPECT_EQ(file.get("Service", "KillSignal"), "SIGTERM");
     EXPECT_TRUE(file.get("Service", "ExecStart")->starts_with(APO_BIN_DIR_PATH "/apo-"));
+  }
+}
+
+// `systemd-analyze security --offline=yes FILE` rates the unit file as systemd would load it; the
+// overall exposure (0 safe .. 10 unsafe) must be at most 3.0 ("OK") for the build tree's unit
+// and for the installed one.
+TEST_P(UnitTest, ScoresAtMostThreeInSystemdAnalyzeSecurity) {
+  const std::string unit = GetParam();
+  if (!unit.ends_with(".service")) {
+    GTEST_SKIP() << "systemd-analyze security rates services only";
+  }
+  const std::string analyze = APO_SYSTEMD_ANALYZE;
+  if (analyze.empty() || analyze.ends_with("-NOTFOUND")) {
+    GTEST_SKIP() << "systemd-analyze is not installed";
+  }
+  for (const auto& dir : {unit_dir(), install_unit_dir()}) {
+    const auto file = dir / unit_file_name(unit);
+    SCOPED_TRACE(file.string());
+    CapturedProcess security(
+        {analyze, "security", "--offline=yes", "--threshold=30", "--no-pager", file.string()});
+    const auto status = security.wait_exit(60s);
+    const std::string output = security.output();
+    // "→ Overall exposure level for apo-planner.service: 1.0 OK 🙂"
+    const size_t at = output.find("Overall exposure level for ");
+    ASSERT_NE(at, std::string::npos) << output;
+    const size_t colon = output.find(": ", at);
+    ASSERT_NE(colon, std::string::npos) << output;
+    const double exposure = std::stod(output.substr(colon + 2));
+    EXPECT_LE(exposure, 3.0) << output;
+    EXPECT_EQ(status, 0) << output;  // --threshold=30: exposure above 3.0 is an error
+  }
+}
+
+TEST_P(UnitTest, IsSandboxedAndStartLimited) {
+  const std::string unit = GetParam();
+  if (!unit.ends_with(".service")) {
+    GTEST_SKIP();
+  }
+  for (const auto& dir : {unit_dir(), install_unit_dir()}) {
+    SCOPED_TRACE(dir.string());
+    const std::string text = read_file(dir / unit_file_name(unit));
+    const UnitFile file = UnitFile::parse(text);
+    EXPECT_EQ(file.get("Unit", "StartLimitIntervalSec"), "60");
+    EXPECT_EQ(file.get("Unit", "StartLimitBurst"), "5");
+    EXPECT_EQ(file.get("Service", "ProtectSystem"), "strict");
+    EXPECT_EQ(file.get("Service", "PrivateDevices"), "yes");  // keeps the host's /dev/shm
+    // Empty: no capability at all (an empty assignment, which UnitFile reads as unset).
+    EXPECT_NE(text.find("\nCapabilityBoundingSet=\n"), std::string::npos);
+    EXPECT_FALSE(file.get("Service", "CapabilityBoundingSet"));
+    EXPECT_EQ(file.get("Service", "NoNewPrivileges"), "yes");
+    EXPECT_EQ(file.get("Service", "StateDirectory"), "apo");
+    EXPECT_EQ(file.get("Service", "IPAddressDeny"), "any");
+    EXPECT_EQ(file.get("Service", "IPAddressAllow"), "localhost");
   }
 }
 
@@ -328,7 +394,8 @@ TEST(SystemdUnitsTest, EveryServiceTemplateRunsWithAStandInBinary) {
       {"@APO_ENV_FILE@", (unit_dir() / "apo.env").string()},
       {"@APO_DOC_URL@", "file:///dev/null"},
       {"@APO_USER_SETTINGS@", ""},
-      {"@APO_FAST_DISCOVERY_SERVER@", "/usr/bin/fast-discovery-server"}};
+      {"@APO_FAST_DISCOVERY_SERVER@", "/usr/bin/fast-discovery-server"},
+      {"@APO_HARDENING@", hardening_settings()}};
   std::vector<std::string> names;
   for (const auto& entry : std::filesystem::directory_iterator(template_dir())) {
     const std::string file = entry.path().filename().string();

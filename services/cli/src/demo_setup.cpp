@@ -20,6 +20,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// An installed `apo` finds the launch files and scenarios here from its own directory
+// (<prefix>/bin -> <prefix>/share/apo; deploy/CMakeLists.txt installs them there).
+constexpr const char* kInstalledDataFromBin = "../share/apo";
+
 fs::path make_run_directory() {
   const char* tmp = std::getenv("TMPDIR");
   const fs::path base = tmp != nullptr && *tmp != '\0' ? fs::path(tmp) : fs::path("/tmp");
@@ -129,10 +133,20 @@ void adapt_service(launch::ServiceSpec& spec, const DemoSetupOptions& options, D
 
 }  // namespace
 
-fs::path resolve_scenario(const std::string& name_or_path, const fs::path& source_directory) {
+fs::path deploy_directory(const launch::Environment& environment) {
+  std::error_code ec;
+  const fs::path bin = fs::read_symlink("/proc/self/exe", ec).parent_path();
+  const fs::path installed = bin / kInstalledDataFromBin;
+  if (!ec && fs::is_regular_file(installed / "launch" / "pipeline.json", ec)) {
+    return installed.lexically_normal();
+  }
+  return fs::path(environment.at("APO_SOURCE_DIR")) / "deploy";
+}
+
+fs::path resolve_scenario(const std::string& name_or_path, const fs::path& deploy) {
   const bool is_path =
       name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".json");
-  const fs::path directory = source_directory / "deploy" / "scenarios";
+  const fs::path directory = deploy / "scenarios";
   const fs::path file = is_path ? fs::path(name_or_path) : directory / (name_or_path + ".json");
   std::error_code ec;
   if (fs::is_regular_file(file, ec)) {
@@ -155,9 +169,9 @@ fs::path resolve_scenario(const std::string& name_or_path, const fs::path& sourc
 
 DemoSetup prepare_demo(const DemoSetupOptions& options) {
   launch::Environment environment = launch::launch_environment();
-  const fs::path source_directory = environment.at("APO_SOURCE_DIR");
+  const fs::path deploy = deploy_directory(environment);
   DemoSetup setup;
-  setup.scenario_file = resolve_scenario(options.scenario, source_directory);
+  setup.scenario_file = resolve_scenario(options.scenario, deploy);
   setup.scenario = sensor_sim::load_scenario(setup.scenario_file);
   setup.scenario_duration_s = scenario_duration_s(setup.scenario);
 
@@ -166,9 +180,8 @@ DemoSetup prepare_demo(const DemoSetupOptions& options) {
   if (!options.profile_file.empty()) {
     environment["APO_FASTDDS_PROFILE"] = fs::absolute(options.profile_file).string();
   }
-  const fs::path launch_file = options.launch_file.empty()
-                                   ? source_directory / "deploy" / "launch" / "pipeline.json"
-                                   : options.launch_file;
+  const fs::path launch_file =
+      options.launch_file.empty() ? deploy / "launch" / "pipeline.json" : options.launch_file;
   setup.launch = launch::load_launch_file(launch_file, environment);
 
   // Every program must exist before anything starts (names the stage that is not built).

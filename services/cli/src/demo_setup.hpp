@@ -25,7 +25,7 @@ struct DemoSetupOptions {
   int domain_id = 0;
   std::string profile_file;  ///< empty: the launch file's default (the loopback profile)
   double time_scale = 1.0;
-  std::filesystem::path launch_file;  ///< empty: deploy/launch/pipeline.json of the source tree
+  std::filesystem::path launch_file;  ///< empty: launch/pipeline.json of deploy_directory()
 };
 
 struct DemoSetup {
@@ -40,11 +40,16 @@ struct DemoSetup {
   double scenario_duration_s = 0.0;
 };
 
+/// Where the launch files and scenarios are: `<prefix>/share/apo` for an installed `apo`
+/// (`../share/apo` from its own binary, if it holds launch/pipeline.json), else the `deploy/`
+/// folder of `$APO_SOURCE_DIR` in `environment` (the source tree it was built from).
+std::filesystem::path deploy_directory(const launch::Environment& environment);
+
 /// The file of scenario `name_or_path`: a path if it contains '/' or ends in ".json", else
-/// `<source>/deploy/scenarios/<name>.json`.
+/// `<deploy>/scenarios/<name>.json` (`deploy`: deploy_directory()).
 /// @throws std::invalid_argument naming the shipped scenarios if there is no such file.
 std::filesystem::path resolve_scenario(const std::string& name_or_path,
-                                       const std::filesystem::path& source_directory);
+                                       const std::filesystem::path& deploy);
 
 /// Loads the scenario and the launch file and writes the adapted configs into a new run
 /// directory (under $TMPDIR, else /tmp).

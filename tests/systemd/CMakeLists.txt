@@ -27,3 +27,27 @@ get_property(apo_unit_targets GLOBAL PROPERTY APO_UNIT_TARGETS)
 if(apo_unit_targets)
   add_dependencies(systemd_units_test ${apo_unit_targets})
 endif()
+
+# The installed units under a real systemd, in a throw-away systemd-nspawn container
+# (nspawn_test.cpp). One ctest test: its cases share one container. Skipped, saying so, where
+# systemd-nspawn is missing or the test is not root.
+add_executable(systemd_nspawn_test nspawn_test.cpp)
+target_link_libraries(systemd_nspawn_test PRIVATE apo_test_support nlohmann_json::nlohmann_json
+  GTest::gtest GTest::gtest_main apo_warnings)
+set_target_properties(systemd_nspawn_test PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+target_compile_definitions(systemd_nspawn_test PRIVATE
+  APO_CMAKE_COMMAND="${CMAKE_COMMAND}"
+  APO_BUILD_DIR="${CMAKE_BINARY_DIR}")
+# It installs the build tree: what the install copies must be built first.
+foreach(target apo apo-launch apo-bag ${apo_unit_targets})
+  if(TARGET ${target})
+    add_dependencies(systemd_nspawn_test ${target})
+  endif()
+endforeach()
+add_test(NAME systemd_nspawn_test COMMAND systemd_nspawn_test)
+set_tests_properties(systemd_nspawn_test PROPERTIES
+  LABELS "systemd;nspawn"
+  RUN_SERIAL TRUE
+  TIMEOUT 1800
+  SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

@@ -477,12 +477,10 @@ void run_trial(const PlayedScenario& p, std::size_t index, std::mt19937_64& rng,
     {
       Outcome& o = s.corrected;
       try {
-        const auto t0 = std::chrono::steady_clock::now();
         const double cpu0 = thread_cpu_us();
         CorrectedTask task =
             correct_task(&pre, post, state, shapes, &p.workcell, identification, params);
         s.cpu_us = thread_cpu_us() - cpu0;
-        (void)micros_since(t0);
         o.us = task.correction_time_s * 1e6;  // the correction and repair, not the path
         const Transition& t = task.transition;
         o.failed = t.status != TransitionStatus::kOk;

@@ -80,7 +80,7 @@ TEST(ScenarioTest, ShippedScenariosLoad) {
       EXPECT_FALSE(t.grasp_id.empty());
     }
   }
-  EXPECT_EQ(count, 8);
+  EXPECT_EQ(count, 9);
 }
 
 // The paper's demonstration with physically right goals: the castle stands on the table, the

@@ -5,7 +5,9 @@ add_library(apo_common
   src/params.cpp
   src/polyhedron.cpp
   src/pose.cpp
+  src/publication_ledger.cpp
   src/sd_notify.cpp
+  src/state_file.cpp
   src/workcell.cpp
   src/world_model.cpp
 )
@@ -25,6 +27,7 @@ if(BUILD_TESTING)
       test/polyhedron_test.cpp
       test/pose_test.cpp
       test/sd_notify_test.cpp
+      test/state_file_test.cpp
       test/workcell_test.cpp
       test/world_model_test.cpp
     LIBS apo::common GTest::gmock

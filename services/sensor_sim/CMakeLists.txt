@@ -7,6 +7,7 @@
 add_library(sensor_sim_core
   src/arm.cpp
   src/brightness_renderer.cpp
+  src/clock.cpp
   src/noise.cpp
   src/params.cpp
   src/range_renderer.cpp
@@ -45,6 +46,7 @@ if(BUILD_TESTING)
       test/scenario_test.cpp
       test/simulator_test.cpp
       test/params_test.cpp
+      test/clock_test.cpp
     LIBS apo::sensor_sim_core GTest::gmock
     LABELS sensing)
   apo_add_gtest(sensor_sim_node_test

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 namespace apo::segmenter {
 namespace {
@@ -78,6 +79,134 @@ const SegmenterParams& checked(const SegmenterParams& params) {
 }  // namespace
 
 Segmenter::Segmenter(SegmenterParams params) : params_(checked(params)), meter_(params_.motion) {}
+
+SegmenterState Segmenter::snapshot() const {
+  SegmenterState s;
+  s.segments = segment_id_;
+  s.phase = state_ == State::kActive     ? SegmenterState::Phase::kActive
+            : state_ == State::kSettling ? SegmenterState::Phase::kSettling
+                                         : SegmenterState::Phase::kIdle;
+  s.initial_requested = initial_requested_;
+  s.any_task = any_task_;
+  s.task_first_frame = task_first_frame_;
+  s.task_start_stamp_ns = task_start_stamp_ns_;
+  s.task_last_frame = task_last_frame_;
+  s.task_end_stamp_ns = task_end_stamp_ns_;
+  s.before_change_frame = before_change_frame_;
+  s.before_change_stamp_ns = before_change_stamp_ns_;
+  s.peak = peak_;
+  return s;
+}
+
+void Segmenter::restore(const SegmenterState& s) {
+  meter_.reset();
+  last_index_.reset();
+  last_stamp_ns_ = 0;
+  high_run_ = 0;
+  low_run_ = 0;
+  in_change_run_ = false;
+  segment_id_ = s.segments;
+  state_ = s.phase == SegmenterState::Phase::kActive     ? State::kActive
+           : s.phase == SegmenterState::Phase::kSettling ? State::kSettling
+                                                         : State::kIdle;
+  initial_requested_ = s.initial_requested;
+  any_task_ = s.any_task;
+  task_first_frame_ = s.task_first_frame;
+  task_start_stamp_ns_ = s.task_start_stamp_ns;
+  task_last_frame_ = s.task_last_frame;
+  task_end_stamp_ns_ = s.task_end_stamp_ns;
+  before_change_frame_ = s.before_change_frame;
+  before_change_stamp_ns_ = s.before_change_stamp_ns;
+  peak_ = s.peak;
+}
+
+namespace {
+
+std::string_view phase_name(SegmenterState::Phase p) {
+  switch (p) {
+    case SegmenterState::Phase::kIdle:
+      return "idle";
+    case SegmenterState::Phase::kActive:
+      return "active";
+    case SegmenterState::Phase::kSettling:
+      return "settling";
+  }
+  return "?";
+}
+
+template <class T>
+T field(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key)) {
+    throw std::invalid_argument(std::string("segmenter state: '") + key + "' is missing");
+  }
+  const nlohmann::json& v = j[key];
+  if constexpr (std::is_same_v<T, bool>) {
+    if (!v.is_boolean()) {
+      throw std::invalid_argument(std::string("segmenter state: '") + key + "' must be a boolean");
+    }
+  } else if constexpr (std::is_same_v<T, double>) {
+    if (!v.is_number()) {
+      throw std::invalid_argument(std::string("segmenter state: '") + key + "' must be a number");
+    }
+  } else {
+    if (!v.is_number_unsigned()) {
+      throw std::invalid_argument(std::string("segmenter state: '") + key +
+                                  "' must be an unsigned integer");
+    }
+  }
+  return v.get<T>();
+}
+
+}  // namespace
+
+nlohmann::json state_to_json(const SegmenterState& s) {
+  return {{"segments", s.segments},
+          {"phase", phase_name(s.phase)},
+          {"initial_requested", s.initial_requested},
+          {"any_task", s.any_task},
+          {"task_first_frame", s.task_first_frame},
+          {"task_start_stamp_ns", s.task_start_stamp_ns},
+          {"task_last_frame", s.task_last_frame},
+          {"task_end_stamp_ns", s.task_end_stamp_ns},
+          {"before_change_frame", s.before_change_frame},
+          {"before_change_stamp_ns", s.before_change_stamp_ns},
+          {"peak", s.peak}};
+}
+
+SegmenterState state_from_json(const nlohmann::json& j) {
+  if (!j.is_object()) {
+    throw std::invalid_argument("segmenter state: not a JSON object");
+  }
+  SegmenterState s;
+  s.segments = field<std::uint64_t>(j, "segments");
+  if (!j.contains("phase") || !j["phase"].is_string()) {
+    throw std::invalid_argument("segmenter state: 'phase' must be a string");
+  }
+  const std::string phase = j["phase"];
+  if (phase == "idle") {
+    s.phase = SegmenterState::Phase::kIdle;
+  } else if (phase == "active") {
+    s.phase = SegmenterState::Phase::kActive;
+  } else if (phase == "settling") {
+    s.phase = SegmenterState::Phase::kSettling;
+  } else {
+    throw std::invalid_argument("segmenter state: 'phase' must be idle, active or settling, not '" +
+                                phase + "'");
+  }
+  s.initial_requested = field<bool>(j, "initial_requested");
+  s.any_task = field<bool>(j, "any_task");
+  s.task_first_frame = field<std::uint64_t>(j, "task_first_frame");
+  s.task_start_stamp_ns = field<std::uint64_t>(j, "task_start_stamp_ns");
+  s.task_last_frame = field<std::uint64_t>(j, "task_last_frame");
+  s.task_end_stamp_ns = field<std::uint64_t>(j, "task_end_stamp_ns");
+  s.before_change_frame = field<std::uint64_t>(j, "before_change_frame");
+  s.before_change_stamp_ns = field<std::uint64_t>(j, "before_change_stamp_ns");
+  s.peak = field<double>(j, "peak");
+  if (s.phase != SegmenterState::Phase::kIdle && s.segments == 0) {
+    throw std::invalid_argument("segmenter state: a task runs but no segment was started");
+  }
+  return s;
+}
 
 FrameResult Segmenter::process(const Frame& frame) {
   FrameResult out;

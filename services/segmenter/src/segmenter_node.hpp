@@ -6,7 +6,9 @@
 
 #include <cstdint>
 #include <deque>
+#include <optional>
 
+#include "apo/common/state_file.hpp"
 #include "apo/dds/reader.hpp"
 #include "apo/dds/service.hpp"
 #include "apo/dds/writer.hpp"
@@ -28,6 +30,14 @@ class SegmenterNode : public dds::Node {
   // Sends the queued capture requests once the range finder's reader is matched (a reliable
   // volatile request written before that would be lost).
   void flush_captures(std::uint64_t stamp_ns);
+  // The state file ($STATE_DIRECTORY/segmenter.state): loaded at start, saved after every event
+  // and capture request.
+  void load_state();
+  // A new reader of capture requests (a restarted range finder) gets the latest requests again,
+  // with their ids and stamps: one it had not answered when it died is not lost, and one it had
+  // answered gives the same image again.
+  void resend_to_new_readers();
+  void save_state();
 
   dds::Health& health_;
   Segmenter segmenter_;
@@ -37,6 +47,9 @@ class SegmenterNode : public dds::Node {
   std::deque<CaptureCommand> pending_captures_;
   std::uint64_t event_sequence_ = 0;
   std::uint64_t capture_sequence_ = 0;
+  std::optional<StateFile> state_file_;
+  std::deque<msg::CaptureRequest> recent_requests_;
+  int readers_seen_ = 0;
 };
 
 }  // namespace apo::segmenter

@@ -228,3 +228,64 @@ TEST(SegmenterTest, ValidatesParameters) {
 
 }  // namespace
 }  // namespace apo::segmenter
+
+namespace apo::segmenter {
+namespace {
+
+// A restart inside a task (the state restored into a new segmenter, frames missed while it was
+// down): the task goes on and ends as segment 1; the next task is segment 2.
+TEST(SegmenterRestoreTest, ARestartInsideATaskGoesOnWithTheSameSegment) {
+  Segmenter before;
+  const Outputs first = run(before, Script().quiet(30).motion(20));
+  ASSERT_EQ(first.events.size(), 1U);
+  const SegmenterState state = state_from_json(state_to_json(before.snapshot()));
+  EXPECT_EQ(state, before.snapshot());
+  EXPECT_EQ(state.phase, SegmenterState::Phase::kActive);
+
+  Segmenter after;
+  after.restore(state);
+  EXPECT_TRUE(after.task_active());
+  // 10 frames missed; the hand moves on for 10 more, then quiet, then a second task.
+  const Outputs rest = run(after, Script().motion(10).quiet(40).motion(30).quiet(30), 60);
+  ASSERT_EQ(rest.events.size(), 5U);
+  EXPECT_EQ(rest.events[0].event.kind, EventKind::kTaskEnded);
+  EXPECT_EQ(rest.events[0].event.segment_id, 1U);
+  EXPECT_EQ(rest.events[0].event.first_frame, 30U);
+  EXPECT_EQ(rest.events[1].event.kind, EventKind::kSceneStable);
+  EXPECT_EQ(rest.events[2].event.segment_id, 2U);
+  ASSERT_EQ(rest.captures.size(), 2U);  // no second initial capture
+  EXPECT_EQ(rest.captures[0].capture.segment_id, 1U);
+  EXPECT_EQ(rest.captures[1].capture.segment_id, 2U);
+}
+
+TEST(SegmenterRestoreTest, ARestartBetweenTasksContinuesTheNumbering) {
+  Segmenter before;
+  run(before, Script().quiet(20).motion(30).quiet(30));
+  ASSERT_EQ(before.segments(), 1U);
+  Segmenter after;
+  after.restore(before.snapshot());
+  const Outputs r = run(after, Script().quiet(10).motion(30).quiet(30), 200);
+  ASSERT_EQ(r.events.size(), 3U);
+  EXPECT_EQ(r.events[0].event.segment_id, 2U);
+  ASSERT_EQ(r.captures.size(), 1U);
+  EXPECT_EQ(r.captures[0].capture.segment_id, 2U);
+}
+
+TEST(SegmenterRestoreTest, MalformedStatesNameTheProblem) {
+  nlohmann::json j = state_to_json(SegmenterState{});
+  j.erase("segments");
+  EXPECT_THAT([&] { state_from_json(j); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("'segments' is missing")));
+  j = state_to_json(SegmenterState{});
+  j["phase"] = "dancing";
+  EXPECT_THROW(state_from_json(j), std::invalid_argument);
+  j["phase"] = "active";  // a task without a segment
+  EXPECT_THROW(state_from_json(j), std::invalid_argument);
+  j = state_to_json(SegmenterState{});
+  j["peak"] = "high";
+  EXPECT_THROW(state_from_json(j), std::invalid_argument);
+  EXPECT_THROW(state_from_json(nlohmann::json::array()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace apo::segmenter

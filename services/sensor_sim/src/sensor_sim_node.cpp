@@ -48,6 +48,10 @@ SensorSimNode::SensorSimNode(dds::ServiceContext& ctx, SensorSimParams params)
     std::cerr << "[info] sensor-sim: ground truth of '" << simulator_.scenario().name
               << "' written to " << params_.ground_truth_file.string() << '\n';
   }
+  if (const auto directory = state_directory()) {
+    state_file_.emplace(*directory / "sensor-sim.state");
+    restore_clock();
+  }
   const CameraIntrinsics& k = simulator_.scenario().workcell.camera.intrinsics;
   prepare_image(frame_, k.width, k.height);
   const auto period = std::chrono::nanoseconds(
@@ -55,6 +59,42 @@ SensorSimNode::SensorSimNode(dds::ServiceContext& ctx, SensorSimParams params)
   ctx.loop().every(period, [this] { on_tick(); });
   ctx.loop().on(request_reader_,
                 [this](msg::CaptureRequest& request) { on_capture_request(request); });
+}
+
+ScenarioClock SensorSimNode::clock() const {
+  return {.scenario = simulator_.scenario().name,
+          .frame_rate_hz = params_.frame_rate_hz,
+          .time_scale = params_.time_scale,
+          .seed = params_.seed,
+          .start_ns = start_ns_};
+}
+
+void SensorSimNode::restore_clock() {
+  const LoadedState loaded = state_file_->load();
+  std::string error = loaded.error;
+  if (loaded.data) {
+    try {
+      const ScenarioClock saved = clock_from_json(loaded.data->state);
+      if (!saved.same_play(clock())) {
+        std::cerr << "[info] sensor-sim: the state file " << state_file_->path().string()
+                  << " is of another play (scenario '" << saved.scenario
+                  << "'); the scenario starts from its beginning\n";
+        return;
+      }
+      start_ns_ = saved.start_ns;
+      next_frame_ = saved.frame_due(dds::now_ns());
+      std::cerr << "[info] sensor-sim: clock restored from " << state_file_->path().string()
+                << ": the scenario goes on at frame " << next_frame_
+                << " (t = " << simulator_.frame_time_s(next_frame_) << " s)\n";
+      return;
+    } catch (const std::exception& e) {
+      error = "state file " + state_file_->path().string() + " ignored: " + e.what();
+    }
+  }
+  if (!error.empty()) {
+    std::cerr << "[warn] sensor-sim: " << error << "; the scenario starts from its beginning\n";
+    health_.record_error(error);
+  }
 }
 
 double SensorSimNode::now_s() const {
@@ -69,6 +109,14 @@ void SensorSimNode::on_tick() {
       return;
     }
     start_ns_ = dds::now_ns();
+    if (state_file_) {
+      try {
+        state_file_->save(clock_to_json(clock()));
+      } catch (const std::exception& e) {
+        std::cerr << "[warn] sensor-sim: " << e.what() << '\n';
+        health_.record_error(e.what());
+      }
+    }
   }
   const std::uint64_t k = next_frame_;
   simulator_.render_frame(k, frame_.data().data(), frame_.step());
@@ -85,7 +133,9 @@ void SensorSimNode::on_tick() {
 }
 
 void SensorSimNode::on_capture_request(const msg::CaptureRequest& request) {
-  const double t = now_s();
+  // At the time the request was made (its stamp is that of the frame that prompted it), so a
+  // request answered again after a restart of this simulator gives the same image.
+  const double t = clock().capture_time_s(request.header().stamp_ns(), now_s());
   // The same request (capture id) gives the same image.
   const std::uint64_t seed = params_.seed * 0x9E3779B97F4A7C15ULL + request.capture_id();
   to_msg(simulator_.capture_range(t, seed), range_);

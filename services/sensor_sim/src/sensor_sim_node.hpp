@@ -8,9 +8,11 @@
 #include <filesystem>
 #include <optional>
 
+#include "apo/common/state_file.hpp"
 #include "apo/dds/reader.hpp"
 #include "apo/dds/service.hpp"
 #include "apo/dds/writer.hpp"
+#include "apo/sensor_sim/clock.hpp"
 #include "apo/sensor_sim/params.hpp"
 #include "apo/sensor_sim/simulator.hpp"
 
@@ -33,6 +35,10 @@ class SensorSimNode : public dds::Node {
   void on_capture_request(const msg::CaptureRequest& request);
   // Simulated time of the latest published frame [s].
   double now_s() const;
+  // The clock of this play; the state file ($STATE_DIRECTORY/sensor-sim.state) keeps it once
+  // the scenario has started, and a restart goes on with it.
+  ScenarioClock clock() const;
+  void restore_clock();
 
   dds::Health& health_;
   SensorSimParams params_;
@@ -45,6 +51,7 @@ class SensorSimNode : public dds::Node {
   std::uint64_t next_frame_ = 0;
   std::uint64_t start_ns_ = 0;
   std::uint64_t range_sequence_ = 0;
+  std::optional<StateFile> state_file_;
 };
 
 }  // namespace apo::sensor_sim

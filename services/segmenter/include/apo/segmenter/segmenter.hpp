@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include "apo/segmenter/motion.hpp"
@@ -94,6 +95,33 @@ struct FrameResult {
   std::string warning;
 };
 
+/// What a restarted segmenter needs to go on where it was (Segmenter::snapshot / restore): its
+/// numbering, whether a task runs, and that task's frames so far. The frame difference is not
+/// kept: after a restore it starts again from the next frame, as after a gap.
+struct SegmenterState {
+  enum class Phase { kIdle, kActive, kSettling };
+  std::uint64_t segments = 0;
+  Phase phase = Phase::kIdle;
+  bool initial_requested = false;
+  bool any_task = false;
+  std::uint64_t task_first_frame = 0;
+  std::uint64_t task_start_stamp_ns = 0;
+  std::uint64_t task_last_frame = 0;
+  std::uint64_t task_end_stamp_ns = 0;
+  std::uint64_t before_change_frame = 0;
+  std::uint64_t before_change_stamp_ns = 0;
+  double peak = 0.0;
+
+  bool operator==(const SegmenterState&) const = default;
+};
+
+/// {"segments", "phase": "idle"|"active"|"settling", "initial_requested", "any_task",
+///  "task_first_frame", "task_start_stamp_ns", "task_last_frame", "task_end_stamp_ns",
+///  "before_change_frame", "before_change_stamp_ns", "peak"}
+nlohmann::json state_to_json(const SegmenterState& state);
+/// @throws std::invalid_argument naming the key that is missing or of the wrong type.
+SegmenterState state_from_json(const nlohmann::json& j);
+
 class Segmenter {
  public:
   /// @throws std::invalid_argument for inconsistent parameters (see validate()).
@@ -106,6 +134,12 @@ class Segmenter {
   /// Processes the next frame.
   /// @throws std::invalid_argument as MotionMeter::update for an unusable image.
   FrameResult process(const Frame& frame);
+
+  /// The state to persist after every event (see SegmenterState).
+  SegmenterState snapshot() const;
+  /// Goes on from `state` (a restart): the next frame is taken as the first of a stream, the
+  /// quiet time for settling counts from it, and the next task gets segments + 1.
+  void restore(const SegmenterState& state);
 
   const SegmenterParams& params() const { return params_; }
   /// Tasks started so far (the id of the latest segment).

@@ -15,6 +15,7 @@ add_library(recognizer_core
   src/fitter.cpp
   src/params.cpp
   src/recognizer.cpp
+  src/reference.cpp
   src/render.cpp
   src/scoring.cpp
 )
@@ -65,6 +66,7 @@ if(BUILD_TESTING)
       test/render_test.cpp
       test/recognizer_test.cpp
       test/params_test.cpp
+      test/reference_test.cpp
     LIBS apo::recognizer_core apo::sensor_sim_core GTest::gmock
     LABELS sensing)
   apo_add_gtest(recognizer_pcl_test

@@ -61,6 +61,10 @@ RecognizerNode::RecognizerNode(dds::ServiceContext& ctx, RecognizerParams params
       writer_(ctx.participant(), dds::kWorldModel),
       reader_(ctx.participant(), dds::kCameraRange) {
   fitter_->prepare(models_);
+  if (const auto directory = state_directory()) {
+    state_file_.emplace(*directory / "recognizer.state");
+    restore_reference();
+  }
   ctx.loop().on(reader_, [this](msg::RangeImage& sample) { on_range(sample); });
 }
 
@@ -72,6 +76,12 @@ void RecognizerNode::on_range(const msg::RangeImage& sample) {
   try {
     Capture capture{from_msg(sample), sample.capture_id(), sample.header().stamp_ns()};
     check_capture(capture.image, sample.purpose() == msg::CAPTURE_INITIAL ? "initial" : "post");
+    const std::uint64_t segment = sample.purpose() == msg::CAPTURE_INITIAL ? 0 : segment_id;
+    if (!needs_recognition(segment, restored_ ? &*restored_ : nullptr)) {
+      std::cerr << "[info] recognizer: " << what
+                << " skipped: recognized before the restart (its world models are published)\n";
+      return;
+    }
     if (sample.purpose() == msg::CAPTURE_INITIAL) {
       handle_initial(std::move(capture));
       return;
@@ -109,8 +119,14 @@ void RecognizerNode::handle_initial(Capture capture) {
     health_.record_error(problem);
   }
   const bool changed = !initial_ || initial_->capture.capture_id != capture.capture_id;
+  if (!changed) {
+    return;  // the same capture again (e.g. answered again by a restarted range finder)
+  }
   initial_ = State{std::move(capture), world};
   publish(world, initial_->capture);
+  if (!saved_segment_) {
+    save_reference(0, initial_->capture, world);
+  }
   std::cerr << "[info] recognizer: initial capture " << initial_->capture.capture_id
             << " confirms the a priori scene of workcell '" << workcell_.name << "'\n";
   if (changed) {
@@ -164,10 +180,12 @@ bool RecognizerNode::recognize(std::uint64_t segment_id) {
     health_.record_error(error);
     post_worlds_[segment_id] = pre;  // nothing known to have moved
     post_worlds_[segment_id].phase = WorldPhase::kPost;
+    save_reference(segment_id, post_capture, post_worlds_[segment_id]);
     return true;
   }
   publish(*r.post, post_capture);
   post_worlds_[segment_id] = *r.post;
+  save_reference(segment_id, post_capture, *r.post);
   std::cerr << "[info] recognizer: segment " << segment_id << ": "
             << describe(r, *r.post->manipulated()) << " (" << fitter_->name() << ", " << ms
             << " ms)\n";
@@ -182,6 +200,55 @@ void RecognizerNode::publish(const WorldModel& world, const Capture& capture) {
     throw std::runtime_error("produced an invalid world model: " + v.error);
   }
   writer_.write(m);
+}
+
+void RecognizerNode::restore_reference() {
+  const LoadedState loaded = state_file_->load();
+  std::string error = loaded.error;
+  if (loaded.data) {
+    try {
+      Reference r = reference_from_state(*loaded.data, models_);
+      Capture capture{r.image, r.capture_id, r.stamp_ns};
+      if (r.segment_id == 0) {
+        initial_ = State{std::move(capture), r.world};
+      } else {
+        post_captures_[r.segment_id] = std::move(capture);
+        post_worlds_[r.segment_id] = r.world;
+      }
+      saved_segment_ = r.segment_id;
+      std::cerr << "[info] recognizer: reference restored from " << state_file_->path().string()
+                << ": "
+                << (r.segment_id == 0
+                        ? std::string("the initial capture")
+                        : "the post capture of segment " + std::to_string(r.segment_id))
+                << " (capture " << r.capture_id << ")\n";
+      restored_ = std::move(r);
+      restored_->image.depth_m.clear();  // kept above; only its segment id is needed here
+      return;
+    } catch (const std::exception& e) {
+      error = "state file " + state_file_->path().string() + " ignored: " + e.what();
+    }
+  }
+  if (!error.empty()) {
+    std::cerr << "[warn] recognizer: " << error << "; starting fresh\n";
+    health_.record_error(error);
+  }
+}
+
+void RecognizerNode::save_reference(std::uint64_t segment_id, const Capture& capture,
+                                    const WorldModel& world) {
+  if (!state_file_ || (saved_segment_ && *saved_segment_ > segment_id)) {
+    return;  // a later segment's reference is saved already
+  }
+  try {
+    const StateData state = reference_to_state(
+        {segment_id, capture.capture_id, capture.stamp_ns, capture.image, world});
+    state_file_->save(state.state, state.blob);
+    saved_segment_ = segment_id;
+  } catch (const std::exception& e) {
+    std::cerr << "[warn] recognizer: " << e.what() << '\n';
+    health_.record_error(e.what());
+  }
 }
 
 void RecognizerNode::forget_old() {

@@ -13,12 +13,14 @@
 #include <utility>
 
 #include "apo/common/params.hpp"
+#include "apo/common/state_file.hpp"
 #include "apo/dds/reader.hpp"
 #include "apo/dds/service.hpp"
 #include "apo/dds/writer.hpp"
 #include "apo/recognizer/fitter.hpp"
 #include "apo/recognizer/params.hpp"
 #include "apo/recognizer/recognizer.hpp"
+#include "apo/recognizer/reference.hpp"
 
 namespace apo::recognizer {
 
@@ -55,6 +57,10 @@ class RecognizerNode : public dds::Node {
   bool recognize(std::uint64_t segment_id);
   void publish(const WorldModel& world, const Capture& capture);
   void forget_old();
+  // The reference ($STATE_DIRECTORY/recognizer.state): restored at start, saved after the
+  // initial capture and after every segment.
+  void restore_reference();
+  void save_reference(std::uint64_t segment_id, const Capture& capture, const WorldModel& world);
 
   dds::Health& health_;
   RecognizerParams params_;
@@ -70,6 +76,11 @@ class RecognizerNode : public dds::Node {
   std::map<std::uint64_t, Capture> post_captures_;
   std::map<std::uint64_t, WorldModel> post_worlds_;
   std::uint64_t sequence_number_ = 0;
+  std::optional<StateFile> state_file_;
+  // What was restored at start: captures of this segment and before were finished then.
+  std::optional<Reference> restored_;
+  // The segment of the reference saved last (nullopt: none yet).
+  std::optional<std::uint64_t> saved_segment_;
 };
 
 }  // namespace apo::recognizer

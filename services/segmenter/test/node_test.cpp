@@ -1,12 +1,16 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "apo/common/state_file.hpp"
 #include "apo/dds/loop.hpp"
 #include "apo/dds/participant.hpp"
 #include "apo/dds/reader.hpp"
@@ -151,6 +155,38 @@ TEST_F(SegmenterNodeTest, BadFramesAreDroppedAndCounted) {
   EXPECT_EQ(node_.segmenter().frames_processed(), 28U);
   ASSERT_TRUE(loop_.run_until([&] { return !requests_.empty(); }, 10s));
   EXPECT_EQ(requests_[0].purpose(), msg::CAPTURE_INITIAL);
+}
+
+// A restarted node goes on from its state file; a corrupt one is reported and ignored.
+TEST_F(SegmenterNodeTest, RestoresItsStateAndIgnoresACorruptFile) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("apo-segmenter-state-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  ::setenv("STATE_DIRECTORY", dir.c_str(), 1);
+  SegmenterState state;
+  state.segments = 2;
+  state.initial_requested = true;
+  state.any_task = true;
+  StateFile(dir / "segmenter.state")
+      .save({{"format", "apo-segmenter/1"},
+             {"segmenter", state_to_json(state)},
+             {"pending_captures", nlohmann::json::array()},
+             {"capture_sequence", 3},
+             {"event_sequence", 6}});
+  {
+    SegmenterNode restarted(context_);
+    EXPECT_EQ(restarted.segmenter().segments(), 2U);
+    EXPECT_FALSE(restarted.segmenter().task_active());
+  }
+  std::ofstream(dir / "segmenter.state") << "APOSTATE 1 10 0 0000000000000000\n{\"trunc";
+  {
+    SegmenterNode fresh(context_);
+    EXPECT_EQ(fresh.segmenter().segments(), 0U);
+    const std::string error = node_participant->health().snapshot().last_error;
+    EXPECT_NE(error.find("segmenter.state ignored"), std::string::npos) << error;
+  }
+  ::unsetenv("STATE_DIRECTORY");
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

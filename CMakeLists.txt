@@ -11,6 +11,19 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
+# APO_FUZZ: this tree is the libFuzzer build of tests/fuzz (clang, its own build directory,
+# configured by tests/fuzz/build); only the fuzz targets and what they link are built in it.
+option(APO_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; a separate build tree)" OFF)
+if(APO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "APO_FUZZ needs clang (tests/fuzz/build configures it)")
+  endif()
+  # Every translation unit is instrumented for coverage, ASan and UBSan; the fuzz executables
+  # link libFuzzer's main (tests/fuzz/CMakeLists.txt). UBSan findings abort like ASan's.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+    -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
@@ -30,6 +43,10 @@ add_library(apo_warnings INTERFACE)
 # structs, so GCC's missing-field-initializers warning is off.
 target_compile_options(apo_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror
   -Wno-missing-field-initializers)
+if(APO_FUZZ)
+  # The gcc build is the warnings gate; clang's extra warnings do not fail the fuzz build.
+  target_compile_options(apo_warnings INTERFACE -Wno-error)
+endif()
 
 include(CTest)
 enable_testing()

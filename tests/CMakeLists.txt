@@ -16,3 +16,5 @@ if(BUILD_TESTING)
   add_subdirectory(install)
 endif()
 add_subdirectory(bench)
+# The fuzz targets in the fuzz tree, or the corpus replays in this one.
+add_subdirectory(fuzz)

@@ -391,6 +391,14 @@ nlohmann::json parse_json(std::string_view text, const std::string& source) {
     }
     throw ParamError(source + ": parse error at line " + std::to_string(line) + ", column " +
                      std::to_string(column) + ": " + reason);
+  } catch (const nlohmann::json::exception& e) {
+    // A number too large for a double (1e400) is nlohmann's out_of_range 406, not a parse error.
+    std::string reason = e.what();
+    const auto id_end = reason.find("] ");
+    if (id_end != std::string::npos) {
+      reason = reason.substr(id_end + 2);
+    }
+    throw ParamError(source + ": " + reason);
   }
 }
 

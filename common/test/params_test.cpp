@@ -250,6 +250,13 @@ TEST(ParseJsonTest, ReportsPositionOfSyntaxError) {
       HasSubstr("x.json: parse error at line 3, column 7"));
 }
 
+// A number beyond a double is a ParamError naming the file, not nlohmann's out_of_range
+// (found by tests/fuzz: fuzz_json, regressions/json/number-overflow).
+TEST(ParseJsonTest, RejectsNumberOverflow) {
+  EXPECT_EQ(thrown_message<ParamError>([] { parse_json(R"({"threshold": 333E307})", "x.json"); }),
+            "x.json: number overflow parsing '333E307'");
+}
+
 // Duplicate keys in one object are rejected.
 TEST(ParseJsonTest, RejectsDuplicateKeys) {
   EXPECT_EQ(thrown_message<ParamError>(

@@ -68,7 +68,8 @@ void decode(const json& j, T& out, const std::string& path) {
       }
     });
     if (matched != j.size()) {
-      for (const auto& [key, value] : j.items()) {
+      for (const auto& item : j.items()) {
+        const std::string& key = item.key();  // a plain name: lambdas may capture it (clang 14)
         bool known = false;
         for_each_field(out, [&](const char* k, auto&) { known = known || key == k; });
         if (!known) {
@@ -171,6 +172,10 @@ T from_json(const nlohmann::json& j) {
   T m;
   decode(j, m, "");
   return m;
+}
+
+std::string to_text(const nlohmann::json& j, int indent) {
+  return j.dump(indent, ' ', false, json::error_handler_t::replace);
 }
 
 nlohmann::json abbreviate(const nlohmann::json& j, std::size_t max_elements,

@@ -331,7 +331,7 @@ Validation validate(const SegmentEvent& m) {
                                       std::pair{m.peak_motion_measure(), "peak_motion_measure"}}) {
       check_finite(value, p / name);
       (p / name).require(value >= 0.0f && value <= 1.0f,
-                         [&] { return "outside [0, 1] (" + num(value) + ")"; });
+                         [&, v = value] { return "outside [0, 1] (" + num(v) + ")"; });
     }
     if (m.kind() != SEGMENT_TASK_STARTED) {
       (p / "last_frame").require(m.last_frame() >= m.first_frame(), "before first_frame");

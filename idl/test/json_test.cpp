@@ -114,5 +114,18 @@ TEST(JsonTest, AbbreviateShortensLongArraysAndStrings) {
   EXPECT_EQ(j["intrinsics"]["width"], 32);
 }
 
+// A string field is any bytes on the wire or in a recording; printing its JSON must not throw
+// (nlohmann's dump() does on invalid UTF-8: `apo bag info --json` died on a topic name, found
+// by tests/fuzz: fuzz_mcap, regressions/mcap/info-json-invalid-utf8).
+TEST(JsonTest, ToTextReplacesInvalidUtf8) {
+  ServiceStatus m = sample<ServiceStatus>();
+  m.last_error(std::string("bad \x91 byte"));
+  const nlohmann::json j = to_json(m);
+  EXPECT_THROW((void)j.dump(), nlohmann::json::type_error);
+  const std::string text = to_text(j);
+  EXPECT_NE(text.find("\"last_error\":\"bad \xEF\xBF\xBD byte\""), std::string::npos) << text;
+  EXPECT_EQ(to_text(nlohmann::json{{"a", 1}}, 2), "{\n  \"a\": 1\n}");
+}
+
 }  // namespace
 }  // namespace apo::msg

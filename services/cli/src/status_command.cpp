@@ -349,7 +349,7 @@ int status_command(int argc, char** argv) {
       if (json) {
         nlohmann::json j = entry_json(e, Clock::now());
         j["event"] = what;
-        std::cout << j.dump() << std::endl;
+        std::cout << msg::to_text(j) << std::endl;
       } else {
         std::cout << what << ": " << label(e.status) << " "
                   << (e.alive ? std::string(msg::to_string(e.status.state()))
@@ -376,7 +376,7 @@ int status_command(int argc, char** argv) {
     if (json) {
       const auto now = Clock::now();
       for (const Entry* e : table.sorted()) {
-        std::cout << entry_json(*e, now).dump() << "\n";
+        std::cout << msg::to_text(entry_json(*e, now)) << "\n";
       }
       std::cout.flush();
     } else {

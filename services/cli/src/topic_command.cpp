@@ -183,7 +183,7 @@ int echo(const Args& args, const std::string& name) {
     std::size_t count = 0;
     loop.on(reader, [&](T& m) {
       const nlohmann::json j = msg::to_json(m);
-      std::cout << (full ? j : msg::abbreviate(j, 32, 256)).dump() << std::endl;
+      std::cout << msg::to_text(full ? j : msg::abbreviate(j, 32, 256)) << std::endl;
       if (max_count != 0 && ++count >= max_count) {
         loop.stop();
       }

@@ -62,7 +62,12 @@ planner::TaskPlan plan_from_msg(const msg::TaskPlan& m) {
   plan.manipulated_instance_id = m.manipulated_instance_id();
   plan.model_id = m.model_id();
   plan.goal_relation = relation_from_msg(m.goal_relation());
-  plan.grasp = Grasp{m.grasp().grasp_id(), dds::from_msg(m.grasp().X_OG()), m.grasp().opening_m()};
+  // msg::validate checks the grasp of a successful plan only: a failed plan's means nothing and
+  // may be anything, e.g. a zero quaternion (found by tests/fuzz: fuzz_cdr).
+  if (m.status() == msg::PLAN_OK) {
+    plan.grasp =
+        Grasp{m.grasp().grasp_id(), dds::from_msg(m.grasp().X_OG()), m.grasp().opening_m()};
+  }
   for (const msg::PlanStep& s : m.steps()) {
     planner::PlanStep step;
     step.index = s.index();

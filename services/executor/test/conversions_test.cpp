@@ -63,6 +63,19 @@ TEST(Conversions, AFailedPlanKeepsItsReason) {
   EXPECT_FALSE(plan_from_msg(m).ok());
 }
 
+// A failed plan's grasp is not validated, so it is not converted either: a zero quaternion there
+// made plan_from_msg throw on a valid sample (found by tests/fuzz: fuzz_cdr,
+// regressions/cdr/failed-plan-invalid-grasp).
+TEST(Conversions, AFailedPlansGraspIsIgnored) {
+  msg::TaskPlan m;
+  m.status(msg::PLAN_FAILED);
+  m.reason("no grasp fits");
+  m.header().frame_id("world");
+  m.grasp().X_OG().orientation().w(0.0);
+  ASSERT_TRUE(msg::validate(m).ok()) << msg::validate(m).error;
+  EXPECT_FALSE(plan_from_msg(m).ok());
+}
+
 TEST(Conversions, TheObservationIsTheTransitionsPostRelationAndPoses) {
   msg::RelationTransition m;
   m.manipulated_instance_id("stick-1");

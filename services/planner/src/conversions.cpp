@@ -100,7 +100,11 @@ TaskPlan from_msg(const msg::TaskPlan& m) {
   plan.manipulated_instance_id = m.manipulated_instance_id();
   plan.model_id = m.model_id();
   plan.goal_relation = relation_classifier::from_msg(m.goal_relation());
-  plan.grasp = from_msg(m.grasp());
+  // msg::validate checks the grasp of a successful plan only: a failed plan's means nothing and
+  // may be anything, e.g. a zero quaternion (found by tests/fuzz: fuzz_cdr).
+  if (m.status() == msg::PLAN_OK) {
+    plan.grasp = from_msg(m.grasp());
+  }
   for (const msg::PlanStep& step : m.steps()) {
     plan.steps.push_back(from_msg(step));
   }

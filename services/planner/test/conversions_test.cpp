@@ -56,5 +56,20 @@ TEST(Conversions, FailedPlansCarryAReasonWithinTheLimit) {
   EXPECT_TRUE(msg::validate(m).ok()) << msg::validate(m).error;
 }
 
+// A failed plan's grasp is not validated, so it is not converted either: a zero quaternion there
+// made from_msg throw on a valid sample (found by tests/fuzz: fuzz_cdr,
+// regressions/cdr/failed-plan-invalid-grasp).
+TEST(Conversions, AFailedPlansGraspIsIgnored) {
+  msg::TaskPlan m;
+  m.status(msg::PLAN_FAILED);
+  m.reason("no grasp fits");
+  m.header().frame_id("world");
+  m.grasp().X_OG().orientation().w(0.0);
+  ASSERT_TRUE(msg::validate(m).ok()) << msg::validate(m).error;
+  const TaskPlan plan = from_msg(m);
+  EXPECT_FALSE(plan.ok());
+  EXPECT_EQ(plan.reason, "no grasp fits");
+}
+
 }  // namespace
 }  // namespace apo::planner

@@ -261,7 +261,7 @@ int play(const CommandLine& args) {
 int info(const CommandLine& args) {
   const recorder::McapReader reader(args.file());
   if (args.has("--json")) {
-    std::cout << recorder::info_json(reader.summary()).dump() << std::endl;
+    std::cout << msg::to_text(recorder::info_json(reader.summary())) << std::endl;
   } else {
     std::cout << recorder::format_info(reader.summary()) << std::flush;
   }
@@ -334,7 +334,7 @@ int cat(const CommandLine& args) {
       line["message"] = nullptr;
       line["bytes"] = m.data.size();
     }
-    std::cout << line.dump() << '\n';
+    std::cout << msg::to_text(line) << '\n';
     return max == 0 || ++n < max;
   });
   std::cout << std::flush;

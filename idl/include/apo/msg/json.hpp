@@ -39,6 +39,10 @@ T from_json(const nlohmann::json& j);
 nlohmann::json abbreviate(const nlohmann::json& j, std::size_t max_elements,
                           std::size_t max_string_chars);
 
+/// The text of j, as the CLI prints it. A string field is any bytes on the wire or in a file, so
+/// invalid UTF-8 is replaced by U+FFFD instead of throwing (nlohmann's dump() would).
+std::string to_text(const nlohmann::json& j, int indent = -1);
+
 std::string base64_encode(std::span<const std::uint8_t> bytes);
 /// Throws JsonError on characters outside the base64 alphabet or a bad length.
 std::vector<std::uint8_t> base64_decode(std::string_view text);

@@ -365,6 +365,13 @@ LaunchFile parse_launch_file(std::string_view text, const std::filesystem::path&
       what = what.substr(bracket + 2);
     }
     throw LaunchFileError(path.string() + ": invalid JSON: " + what);
+  } catch (const Json::exception& e) {
+    // A number too large for a double (1e400) is out_of_range 406, not a parse_error.
+    std::string what = e.what();
+    if (const size_t bracket = what.find("] "); bracket != std::string::npos) {
+      what = what.substr(bracket + 2);
+    }
+    throw LaunchFileError(path.string() + ": invalid JSON: " + what);
   }
   reader.object(root, "", {"name", "environment", "services"});
 

@@ -205,6 +205,13 @@ TEST(LaunchFileTest, InvalidJsonNamesFileAndPosition) {
       << message;
 }
 
+// A number beyond a double is a LaunchFileError naming the file (found by tests/fuzz: fuzz_json,
+// regressions/json/launch-number-overflow), not nlohmann's out_of_range escaping.
+TEST(LaunchFileTest, NumberOverflowIsInvalidJson) {
+  EXPECT_EQ(error_of(R"({"services": [{"name": "a", "command": ["x"], "stop_timeout_s": 22E822}]})"),
+            "deploy/launch/test.json: invalid JSON: number overflow parsing '22E822'");
+}
+
 TEST(LaunchFileTest, MissingFileIsAnError) {
   EXPECT_THROW(load_launch_file("/nonexistent/launch.json", test_environment()), LaunchFileError);
 }

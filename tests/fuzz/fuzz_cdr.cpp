@@ -46,14 +46,21 @@ using namespace apo;
   std::abort();
 }
 
+// One TopicDataType per message type, as a participant registers it once.
+template <msg::Message T>
+typename msg::MessageTraits<T>::PubSubType& type_support() {
+  static typename msg::MessageTraits<T>::PubSubType type;
+  return type;
+}
+
+// `bytes` must be exactly the payload (libFuzzer's buffer is: nothing past its end for ASan to
+// miss); deserialize does not write to it.
 template <msg::Message T>
 std::optional<T> decode(std::span<const std::uint8_t> bytes) {
-  typename msg::MessageTraits<T>::PubSubType type;
-  // A copy the size of the input, as the wire gives: no slack past its end for ASan to miss.
-  std::vector<std::uint8_t> copy(bytes.begin(), bytes.end());
+  auto& type = type_support<T>();
   eprosima::fastrtps::rtps::SerializedPayload_t payload;
-  payload.data = copy.data();
-  payload.length = static_cast<std::uint32_t>(copy.size());
+  payload.data = const_cast<std::uint8_t*>(bytes.data());
+  payload.length = static_cast<std::uint32_t>(bytes.size());
   payload.max_size = payload.length;
   T m;
   bool ok = false;
@@ -71,7 +78,7 @@ std::optional<T> decode(std::span<const std::uint8_t> bytes) {
 
 template <msg::Message T>
 std::vector<std::uint8_t> encode(const T& m) {
-  typename msg::MessageTraits<T>::PubSubType type;
+  auto& type = type_support<T>();
   T copy = m;
   eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&copy)());
   if (!type.serialize(&copy, &payload)) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -21,6 +22,9 @@ using Eigen::MatrixXd;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 using Eigen::VectorXd;
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+// A gap's derivative by the steps (w, v) of the object and of the partner.
+using Gradient = Eigen::Matrix<double, 12, 1>;
 
 Matrix3d exp_so3(const Vector3d& w) {
   const double angle = w.norm();
@@ -35,12 +39,21 @@ Vector3d log_so3(const Matrix3d& R) {
   return aa.angle() * aa.axis();
 }
 
-// The pose of a variable after its correction (w, v): rotated about its own origin, then moved.
-Pose corrected(const Pose& X, const Vector3d& w, const Vector3d& v) {
-  Pose out = Pose::Identity();
-  out.linear() = exp_so3(w) * X.linear();
-  out.translation() = X.translation() + v;
-  return out;
+Matrix3d skew(const Vector3d& a) {
+  Matrix3d S;
+  S << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+  return S;
+}
+
+// The inverse left Jacobian of SO(3): log(exp(d) exp(phi)) = phi + Jl^-1(phi) d + O(|d|^2).
+Matrix3d left_jacobian_inverse(const Vector3d& phi) {
+  const double angle = phi.norm();
+  // 1/a^2 - (1 + cos a) / (2 a sin a), by its series where the closed form cancels.
+  const double c = angle < 1e-3 ? 1.0 / 12.0 + angle * angle / 720.0
+                                : 1.0 / (angle * angle) -
+                                      (1.0 + std::cos(angle)) / (2.0 * angle * std::sin(angle));
+  const Matrix3d S = skew(phi);
+  return Matrix3d::Identity() - 0.5 * S + c * S * S;
 }
 
 // A contact prepared for the solver: the overlap vertices on the object's face (object frame)
@@ -52,6 +65,7 @@ struct Prepared {
   Vector3d normal_P = Vector3d::UnitZ();   // the partner face's normal, partner frame
   double offset_P = 0.0;                   // the partner plane: normal_P . p_P = offset_P
   int partner = -1;                        // the opposite contact of a clearance pair, or -1
+  int first_point = 0;                     // index of points_O[0] among all contacts' points
 };
 
 // Signed distances of a contact's points from its partner plane at poses X.
@@ -74,12 +88,10 @@ double mean(const std::vector<double>& v) {
   return v.empty() ? 0.0 : s / static_cast<double>(v.size());
 }
 
-Vector3d normal_mismatch(const Prepared& c, const std::vector<Pose>& X) {
-  const Pose& X_WO = X[static_cast<std::size_t>(c.contact.object)];
-  const Pose& X_WP = X[static_cast<std::size_t>(c.contact.other)];
-  return X_WO.linear() * c.normal_O + X_WP.linear() * c.normal_P;
-}
-
+// The solver works on the current poses: a step (w, v) of a variable turns it about its own
+// origin and moves it, R <- exp(w) R, t <- t + v, and the Jacobian is taken at the zero step, so
+// every derivative is a cross product at the current poses. The soft terms are still measured
+// from the original poses, so the minimum is that of the total correction.
 class Solver {
  public:
   Solver(const LocalizationProblem& problem, const FineLocalizationParams& params)
@@ -103,35 +115,37 @@ class Solver {
 
   LocalizationResult solve() {
     const int n = static_cast<int>(6 * slot_.size());
-    VectorXd x = VectorXd::Zero(n);
     LocalizationResult result;
-    std::vector<Pose> X = poses(x);
-    VectorXd r = residuals(x);
+    std::vector<Pose> X = X0_;
+    VectorXd r(rows_);
+    evaluate(X, r, nullptr);
     double cost = r.squaredNorm();
     double lambda = 1e-6;
     if (n > 0) {
-      MatrixXd J(r.size(), n);
+      Normal normal{MatrixXd(n, n), VectorXd(n)};
+      MatrixXd A(n, n);
+      VectorXd dx(n);
+      VectorXd r_new(rows_);
+      std::vector<Pose> X_new = X;
+      Eigen::LDLT<MatrixXd> ldlt(n);
       for (int it = 0; it < params_.max_iterations; ++it) {
         result.iterations = it + 1;
-        jacobian(x, r, J);
-        const MatrixXd H = J.transpose() * J;
-        const VectorXd g = J.transpose() * r;
+        evaluate(X, r, &normal);
+        const MatrixXd& H = normal.H;
         bool improved = false;
         for (int tries = 0; tries < 12 && !improved; ++tries) {
-          MatrixXd A = H;
+          A = H;
           A.diagonal() += lambda * H.diagonal().cwiseMax(1e-12);
-          const VectorXd dx = A.ldlt().solve(-g);
-          const VectorXd x_new = x + dx;
-          const std::vector<Pose> X_new = poses(x_new);
-          const VectorXd r_new = residuals(x_new);
+          dx = ldlt.compute(A).solve(-normal.g);
+          step(X, dx, X_new);
+          evaluate(X_new, r_new, nullptr);
           const double cost_new = r_new.squaredNorm();
           if (std::isfinite(cost_new) && cost_new <= cost) {
             // Steps below a nanometre (or a nanoradian) change nothing that matters.
             const bool small = dx.lpNorm<Eigen::Infinity>() < 1e-9 ||
                                cost - cost_new <= 1e-10 * (1.0 + cost);
-            x = x_new;
-            r = r_new;
-            X = X_new;
+            X.swap(X_new);
+            r.swap(r_new);
             cost = cost_new;
             lambda = std::max(lambda / 10.0, 1e-12);
             improved = true;
@@ -152,9 +166,9 @@ class Solver {
     } else {
       result.converged = true;
     }
-    result.X_WO = X;
     measure(X, result);
-    result.deviation_cost = deviation(x).squaredNorm();
+    result.deviation_cost = r.tail(static_cast<int>(6 * slot_.size())).squaredNorm();
+    result.X_WO = std::move(X);
     return result;
   }
 
@@ -206,6 +220,7 @@ class Solver {
   }
 
   void prepare() {
+    int points = 0;
     for (const ContactConstraint& c : problem_.contacts) {
       const LocalizedObject& o = problem_.objects[static_cast<std::size_t>(c.object)];
       const LocalizedObject& p = problem_.objects[static_cast<std::size_t>(c.other)];
@@ -226,6 +241,8 @@ class Solver {
                                       " has a non-finite vertex");
         }
       }
+      q.first_point = points;
+      points += static_cast<int>(q.points_O.size());
       contacts_.push_back(std::move(q));
     }
     // Clearance pairs: two contacts of one object whose partner normals face each other; a
@@ -263,98 +280,231 @@ class Solver {
         contacts_[static_cast<std::size_t>(best)].partner = static_cast<int>(i);
       }
     }
-  }
-
-  std::vector<Pose> poses(const VectorXd& x) const {
-    std::vector<Pose> X = X0_;
-    for (std::size_t k = 0; k < slot_.size(); ++k) {
-      const auto i = static_cast<std::size_t>(slot_[k]);
-      X[i] = corrected(X0_[i], x.segment<3>(static_cast<int>(6 * k)),
-                       x.segment<3>(static_cast<int>(6 * k + 3)));
-    }
-    return X;
-  }
-
-  // The soft terms: each variable's deviation from its observation, relative to its parent's
-  // correction (moving the parent moves it along at no cost).
-  VectorXd deviation(const VectorXd& x) const {
-    VectorXd r(static_cast<int>(6 * slot_.size()));
-    for (std::size_t k = 0; k < slot_.size(); ++k) {
-      const LocalizedObject& o = problem_.objects[static_cast<std::size_t>(slot_[k])];
-      const Vector3d w = x.segment<3>(static_cast<int>(6 * k));
-      const Vector3d v = x.segment<3>(static_cast<int>(6 * k + 3));
-      Matrix3d dR_parent = Matrix3d::Identity();
-      Vector3d carried = o.X_WO.translation();
-      if (o.parent >= 0) {
-        const auto p = static_cast<std::size_t>(index_of_[static_cast<std::size_t>(o.parent)]);
-        const Vector3d wp = x.segment<3>(static_cast<int>(6 * p));
-        const Vector3d vp = x.segment<3>(static_cast<int>(6 * p + 3));
-        const Vector3d c_p = problem_.objects[static_cast<std::size_t>(o.parent)].X_WO.translation();
-        dR_parent = exp_so3(wp);
-        carried = dR_parent * (o.X_WO.translation() - c_p) + c_p + vp;
-      }
-      r.segment<3>(static_cast<int>(6 * k)) =
-          log_so3(dR_parent.transpose() * exp_so3(w)) / params_.observation_sigma_rad;
-      r.segment<3>(static_cast<int>(6 * k + 3)) =
-          (o.X_WO.translation() + v - carried) / params_.observation_sigma_m;
-    }
-    return r;
-  }
-
-  VectorXd residuals(const std::vector<Pose>& X) const {
-    std::vector<double> r;
-    r.reserve(8 * contacts_.size() + 6 * slot_.size());
-    std::vector<double> g;
-    std::vector<double> g_partner;
-    const double wd = 1.0 / params_.constraint_sigma_m;
-    const double wa = 1.0 / params_.constraint_sigma_rad;
+    // The rows, in the order evaluate() writes them: per contact the normal mismatch, then with
+    // an overlap the flatness, and the plane term or the pair's centring (once) and its hinge;
+    // then the soft terms.
+    rows_ = 0;
     for (std::size_t i = 0; i < contacts_.size(); ++i) {
       const Prepared& c = contacts_[i];
-      const Vector3d dn = normal_mismatch(c, X);
-      r.push_back(wa * dn.x());
-      r.push_back(wa * dn.y());
-      r.push_back(wa * dn.z());
+      rows_ += 3;
+      if (!c.points_O.empty()) {
+        rows_ += static_cast<int>(c.points_O.size()) + 1;
+        if (c.partner > static_cast<int>(i)) {
+          rows_ += 1;
+        }
+      }
+    }
+    rows_ += static_cast<int>(6 * slot_.size());
+    gap_.resize(static_cast<std::size_t>(points));
+    gap_d_.resize(12, points);
+    mean_.resize(contacts_.size());
+    mean_d_.resize(12, static_cast<int>(contacts_.size()));
+  }
+
+  // The poses after step dx from X.
+  void step(const std::vector<Pose>& X, const VectorXd& dx, std::vector<Pose>& out) const {
+    out = X;
+    for (std::size_t k = 0; k < slot_.size(); ++k) {
+      Pose& Y = out[static_cast<std::size_t>(slot_[k])];
+      Y.linear() = exp_so3(dx.segment<3>(static_cast<int>(6 * k))) * Y.linear();
+      Y.translation() += dx.segment<3>(static_cast<int>(6 * k + 3));
+    }
+  }
+
+  // J^T J and J^T r of the residuals r with Jacobian J by the step, built row by row: a row
+  // depends on two or three objects, so most of J would be zeros.
+  struct Normal {
+    MatrixXd H;
+    VectorXd g;
+  };
+
+  // The derivative of `Rows` residual rows by the step of object `object`.
+  template <int Rows>
+  struct Derivative {
+    int object;
+    Eigen::Matrix<double, Rows, 6> d;
+  };
+
+  // Adds rows r with derivatives `terms` to `normal`; objects that are not variables have no
+  // columns. Terms may name one object twice (both walls of a clearance on one object).
+  template <int Rows>
+  void add(Normal& normal, const Eigen::Matrix<double, Rows, 1>& r,
+           std::initializer_list<Derivative<Rows>> terms) const {
+    for (const Derivative<Rows>& a : terms) {
+      const int i = index_of_[static_cast<std::size_t>(a.object)];
+      if (i < 0) {
+        continue;
+      }
+      normal.g.segment<6>(6 * i).noalias() += a.d.transpose() * r;
+      for (const Derivative<Rows>& b : terms) {
+        const int j = index_of_[static_cast<std::size_t>(b.object)];
+        if (j >= 0) {
+          normal.H.block<6, 6>(6 * i, 6 * j).noalias() += a.d.transpose() * b.d;
+        }
+      }
+    }
+  }
+
+  void add(Normal& normal, double r, std::initializer_list<Derivative<1>> terms) const {
+    add<1>(normal, Eigen::Matrix<double, 1, 1>(r), terms);
+  }
+
+  // The residuals r at poses X and, unless `normal` is null, the normal equations of their
+  // linearization in the step.
+  void evaluate(const std::vector<Pose>& X, VectorXd& r, Normal* normal) {
+    if (normal != nullptr) {
+      normal->H.setZero();
+      normal->g.setZero();
+    }
+    // The gaps, their means and their derivatives by (w_o, v_o, w_P, v_P) first: a clearance
+    // pair's centring term needs the later contact's mean.
+    for (std::size_t i = 0; i < contacts_.size(); ++i) {
+      const Prepared& c = contacts_[i];
       if (c.points_O.empty()) {
         continue;
       }
-      gaps(c, X, g);
-      const double m = mean(g);
-      for (double gi : g) {
-        r.push_back(wd * (gi - m));  // flat on the plane
-      }
-      if (c.partner < 0) {
-        r.push_back(wd * m * std::sqrt(static_cast<double>(g.size())));  // on the plane
-      } else {
-        if (static_cast<std::size_t>(c.partner) > i) {
-          gaps(contacts_[static_cast<std::size_t>(c.partner)], X, g_partner);
-          // In the middle of the clearance: equal gaps on both sides.
-          r.push_back(wd * (m - mean(g_partner)) *
-                      std::sqrt(0.5 * static_cast<double>(g.size() + g_partner.size())));
+      const Pose& X_WO = X[static_cast<std::size_t>(c.contact.object)];
+      const Pose& X_WP = X[static_cast<std::size_t>(c.contact.other)];
+      const Vector3d n_W = X_WP.linear() * c.normal_P;
+      const Vector3d& t_P = X_WP.translation();
+      double sum = 0.0;
+      Gradient sum_d = Gradient::Zero();
+      for (std::size_t k = 0; k < c.points_O.size(); ++k) {
+        const int at = c.first_point + static_cast<int>(k);
+        const Vector3d q = X_WO.linear() * c.points_O[k];   // the point about the object's origin
+        const Vector3d p_P = q + X_WO.translation() - t_P;  // and about the partner's
+        const double g = n_W.dot(p_P) - c.offset_P;
+        gap_[static_cast<std::size_t>(at)] = g;
+        sum += g;
+        if (normal != nullptr) {
+          // The point turns with the object (w x q), the normal with the partner (w x n_W).
+          auto d = gap_d_.col(at);
+          d.segment<3>(0) = q.cross(n_W);
+          d.segment<3>(3) = n_W;
+          d.segment<3>(6) = n_W.cross(p_P);
+          d.segment<3>(9) = -n_W;
+          sum_d += d;
         }
-        // And never inside a wall: a clearance observed too narrow pushes the walls apart.
-        r.push_back(wd * std::min(0.0, m) * std::sqrt(static_cast<double>(g.size())));
+      }
+      const double count = static_cast<double>(c.points_O.size());
+      mean_[i] = sum / count;
+      if (normal != nullptr) {
+        mean_d_.col(static_cast<int>(i)) = sum_d / count;
       }
     }
-    VectorXd out(static_cast<int>(r.size() + 6 * slot_.size()));
-    for (std::size_t i = 0; i < r.size(); ++i) {
-      out[static_cast<int>(i)] = r[i];
+    const double wd = 1.0 / params_.constraint_sigma_m;
+    const double wa = 1.0 / params_.constraint_sigma_rad;
+    int row = 0;
+    for (std::size_t i = 0; i < contacts_.size(); ++i) {
+      const Prepared& c = contacts_[i];
+      const int o = c.contact.object;
+      const int p = c.contact.other;
+      const Vector3d n_O = X[static_cast<std::size_t>(o)].linear() * c.normal_O;
+      const Vector3d n_P = X[static_cast<std::size_t>(p)].linear() * c.normal_P;
+      const Vector3d dn = wa * (n_O + n_P);
+      r.segment<3>(row) = dn;
+      row += 3;
+      if (normal != nullptr) {
+        // d(R n)/dw = -[R n]x.
+        Derivative<3> d_O{o, Eigen::Matrix<double, 3, 6>::Zero()};
+        Derivative<3> d_P{p, Eigen::Matrix<double, 3, 6>::Zero()};
+        d_O.d.leftCols<3>() = -wa * skew(n_O);
+        d_P.d.leftCols<3>() = -wa * skew(n_P);
+        add<3>(*normal, dn, {d_O, d_P});
+      }
+      if (c.points_O.empty()) {
+        continue;
+      }
+      const double m = mean_[i];
+      const auto m_d = mean_d_.col(static_cast<int>(i));
+      for (std::size_t k = 0; k < c.points_O.size(); ++k) {
+        const int at = c.first_point + static_cast<int>(k);
+        r[row] = wd * (gap_[static_cast<std::size_t>(at)] - m);  // flat on the plane
+        if (normal != nullptr) {
+          const Gradient d = wd * (gap_d_.col(at) - m_d);
+          add(*normal, r[row], {{o, d.head<6>().transpose()}, {p, d.tail<6>().transpose()}});
+        }
+        ++row;
+      }
+      const double root = std::sqrt(static_cast<double>(c.points_O.size()));
+      if (c.partner < 0) {
+        r[row] = wd * root * m;  // on the plane
+        if (normal != nullptr) {
+          add(*normal, r[row],
+              {{o, wd * root * m_d.head<6>().transpose()},
+               {p, wd * root * m_d.tail<6>().transpose()}});
+        }
+        ++row;
+        continue;
+      }
+      if (c.partner > static_cast<int>(i)) {
+        // In the middle of the clearance: equal gaps on both sides.
+        const Prepared& other = contacts_[static_cast<std::size_t>(c.partner)];
+        const double w =
+            wd * std::sqrt(0.5 * static_cast<double>(c.points_O.size() + other.points_O.size()));
+        r[row] = w * (m - mean_[static_cast<std::size_t>(c.partner)]);
+        if (normal != nullptr) {
+          const auto o_d = mean_d_.col(c.partner);
+          add(*normal, r[row],
+              {{o, w * (m_d.head<6>() - o_d.head<6>()).transpose()},
+               {p, w * m_d.tail<6>().transpose()},
+               {other.contact.other, -w * o_d.tail<6>().transpose()}});
+        }
+        ++row;
+      }
+      // And never inside a wall: a clearance observed too narrow pushes the walls apart. Outside
+      // (m > 0) the term is zero nearby, so is its derivative.
+      r[row] = wd * root * std::min(0.0, m);
+      if (normal != nullptr && m < 0.0) {
+        add(*normal, r[row],
+            {{o, wd * root * m_d.head<6>().transpose()},
+             {p, wd * root * m_d.tail<6>().transpose()}});
+      }
+      ++row;
     }
-    return out;
+    deviation(X, row, r, normal);
   }
 
-  VectorXd residuals(const VectorXd& x) const {
-    VectorXd r = residuals(poses(x));
-    r.tail(static_cast<int>(6 * slot_.size())) = deviation(x);
-    return r;
-  }
-
-  void jacobian(const VectorXd& x, VectorXd& r, MatrixXd& J) const {
-    r = residuals(x);
-    constexpr double kStep = 1e-8;
-    for (int j = 0; j < x.size(); ++j) {
-      VectorXd xp = x;
-      xp[j] += kStep;
-      J.col(j) = (residuals(xp) - r) / kStep;
+  // The soft terms from row `row` on: each variable's deviation from its observation, relative
+  // to its parent's correction (moving the parent moves it along at no cost).
+  void deviation(const std::vector<Pose>& X, int row, VectorXd& r, Normal* normal) const {
+    const double wr = 1.0 / params_.observation_sigma_rad;
+    const double wt = 1.0 / params_.observation_sigma_m;
+    for (std::size_t k = 0; k < slot_.size(); ++k, row += 6) {
+      const auto i = static_cast<std::size_t>(slot_[k]);
+      const int parent = problem_.objects[i].parent;
+      Matrix3d dR_parent = Matrix3d::Identity();
+      Vector3d carried = X0_[i].translation();
+      Vector3d lever = Vector3d::Zero();
+      if (parent >= 0) {
+        const auto p = static_cast<std::size_t>(parent);
+        dR_parent = X[p].linear() * X0_[p].linear().transpose();
+        lever = dR_parent * (X0_[i].translation() - X0_[p].translation());
+        carried = lever + X[p].translation();
+      }
+      const Vector3d phi =
+          log_so3(dR_parent.transpose() * X[i].linear() * X0_[i].linear().transpose());
+      Vector6d dev;
+      dev << wr * phi, wt * (X[i].translation() - carried);
+      r.segment<6>(row) = dev;
+      if (normal == nullptr) {
+        continue;
+      }
+      // A turn w of the object changes the relative rotation by exp(dR^T w) on the left, a turn
+      // of the parent by exp(-dR^T w); the parent's turn swings the lever arm too.
+      const Matrix3d d_phi = wr * left_jacobian_inverse(phi) * dR_parent.transpose();
+      Derivative<6> d_o{static_cast<int>(i), Eigen::Matrix<double, 6, 6>::Zero()};
+      d_o.d.topLeftCorner<3, 3>() = d_phi;
+      d_o.d.bottomRightCorner<3, 3>() = wt * Matrix3d::Identity();
+      if (parent < 0) {
+        add<6>(*normal, dev, {d_o});
+        continue;
+      }
+      Derivative<6> d_p{parent, Eigen::Matrix<double, 6, 6>::Zero()};
+      d_p.d.topLeftCorner<3, 3>() = -d_phi;
+      d_p.d.bottomLeftCorner<3, 3>() = wt * skew(lever);
+      d_p.d.bottomRightCorner<3, 3>() = -wt * Matrix3d::Identity();
+      add<6>(*normal, dev, {d_o, d_p});
     }
   }
 
@@ -395,6 +545,12 @@ class Solver {
   std::vector<int> index_of_;  // variable index of each object, or -1
   std::vector<Pose> X0_;
   std::vector<Prepared> contacts_;
+  int rows_ = 0;
+  // evaluate()'s work space: each overlap point's gap and its derivative, each contact's mean.
+  std::vector<double> gap_;
+  MatrixXd gap_d_;
+  std::vector<double> mean_;
+  MatrixXd mean_d_;
 };
 
 }  // namespace

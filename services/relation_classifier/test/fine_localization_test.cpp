@@ -1,6 +1,7 @@
 // Fine localization, the operation dependency list and the wrong-relation repair, on the paper's
 // objects: poses observed with errors are corrected onto their face contacts.
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -296,6 +297,223 @@ TEST(FineLocalization, AContactWithoutOverlapOnlyAlignsTheNormals) {
   EXPECT_TRUE(r.converged);
   EXPECT_NEAR((r.X_WO[1].linear() * Vector3d::UnitZ()).z(), 1.0, 1e-9);
   EXPECT_NEAR(r.X_WO[1].translation().z(), 0.05, 1e-6);  // not pulled onto the plane
+}
+
+// The objective localize() minimizes, written out from its definition: per contact the normal
+// mismatch, the flatness of the overlap on the partner plane and its mean gap (for a clearance
+// pair, named by `pair`, the difference of the two mean gaps and any negative one), over the
+// constraint sigmas; per variable its deviation from the observation relative to its parent's
+// correction, over the observation sigmas.
+struct Objective {
+  double contacts = 0.0;
+  double deviation = 0.0;
+  double total() const { return contacts + deviation; }
+};
+
+Objective objective(const LocalizationProblem& p, const std::vector<int>& pair,
+                    const std::vector<Pose>& X, const FineLocalizationParams& params = {}) {
+  const double wd = 1.0 / params.constraint_sigma_m;
+  const double wa = 1.0 / params.constraint_sigma_rad;
+  std::vector<std::vector<double>> gaps;
+  for (const ContactConstraint& c : p.contacts) {
+    const LocalizedObject& o = p.objects[static_cast<std::size_t>(c.object)];
+    const LocalizedObject& q = p.objects[static_cast<std::size_t>(c.other)];
+    const Face& partner = q.shape->shape().faces[static_cast<std::size_t>(c.other_face)];
+    const Vector3d n_W = X[static_cast<std::size_t>(c.other)].linear() * partner.normal_O;
+    const double d_W =
+        partner.offset_m + n_W.dot(X[static_cast<std::size_t>(c.other)].translation());
+    std::vector<double> g;
+    for (const Vector3d& p_O :
+         overlap_vertices_O(*o.shape, o.X_WO, c.face, *q.shape, q.X_WO, c.other_face)) {
+      g.push_back(n_W.dot(X[static_cast<std::size_t>(c.object)] * p_O) - d_W);
+    }
+    gaps.push_back(std::move(g));
+  }
+  const auto mean = [](const std::vector<double>& v) {
+    double s = 0.0;
+    for (double x : v) {
+      s += x;
+    }
+    return s / static_cast<double>(v.size());
+  };
+  Objective cost;
+  for (std::size_t i = 0; i < p.contacts.size(); ++i) {
+    const ContactConstraint& c = p.contacts[i];
+    const Vector3d n_O = X[static_cast<std::size_t>(c.object)].linear() *
+                         p.objects[static_cast<std::size_t>(c.object)]
+                             .shape->shape()
+                             .faces[static_cast<std::size_t>(c.face)]
+                             .normal_O;
+    const Vector3d n_P = X[static_cast<std::size_t>(c.other)].linear() *
+                         p.objects[static_cast<std::size_t>(c.other)]
+                             .shape->shape()
+                             .faces[static_cast<std::size_t>(c.other_face)]
+                             .normal_O;
+    cost.contacts += (wa * (n_O + n_P)).squaredNorm();
+    const std::vector<double>& g = gaps[i];
+    if (g.empty()) {
+      continue;
+    }
+    const double m = mean(g);
+    for (double gi : g) {
+      cost.contacts += std::pow(wd * (gi - m), 2);
+    }
+    const double count = static_cast<double>(g.size());
+    if (pair[i] < 0) {
+      cost.contacts += std::pow(wd * m, 2) * count;
+      continue;
+    }
+    const std::vector<double>& h = gaps[static_cast<std::size_t>(pair[i])];
+    if (static_cast<std::size_t>(pair[i]) > i) {
+      cost.contacts +=
+          std::pow(wd * (m - mean(h)), 2) * 0.5 * (count + static_cast<double>(h.size()));
+    }
+    cost.contacts += std::pow(wd * std::min(0.0, m), 2) * count;
+  }
+  for (std::size_t i = 0; i < p.objects.size(); ++i) {
+    const LocalizedObject& o = p.objects[i];
+    if (!o.variable) {
+      continue;
+    }
+    Eigen::Matrix3d dR_parent = Eigen::Matrix3d::Identity();
+    Vector3d carried = o.X_WO.translation();
+    if (o.parent >= 0) {
+      const auto k = static_cast<std::size_t>(o.parent);
+      dR_parent = X[k].linear() * p.objects[k].X_WO.linear().transpose();
+      carried =
+          dR_parent * (o.X_WO.translation() - p.objects[k].X_WO.translation()) + X[k].translation();
+    }
+    const Eigen::AngleAxisd turn(dR_parent.transpose() * X[i].linear() *
+                                 o.X_WO.linear().transpose());
+    cost.deviation += std::pow(turn.angle() / params.observation_sigma_rad, 2) +
+                      ((X[i].translation() - carried) / params.observation_sigma_m).squaredNorm();
+  }
+  return cost;
+}
+
+ContactConstraint contact(const LocalizationProblem& p, int object, const std::string& face,
+                          int other, const std::string& other_face) {
+  const int f = p.objects[static_cast<std::size_t>(object)].shape->shape().find_face(face);
+  const int g = p.objects[static_cast<std::size_t>(other)].shape->shape().find_face(other_face);
+  if (f < 0 || g < 0) {
+    throw std::out_of_range("no face " + face + " or " + other_face);
+  }
+  return {object, f, other, g};
+}
+
+// The solution is a minimum of the objective: no variable turned (about its origin) or moved by
+// 1e-7 rad or m, alone or together with the objects that depend on it (which keeps their contacts
+// with it), lowers it by more than rounding. A solver stopped short of the minimum, or following
+// a wrong derivative, leaves a slope along the directions the contacts leave free.
+void expect_minimum(const LocalizationProblem& p, const std::vector<int>& pair) {
+  const LocalizationResult r = localize(p);
+  ASSERT_TRUE(r.converged);
+  EXPECT_LT(r.max_distance_m, 1e-8);
+  EXPECT_LT(r.max_angle_rad, 1e-7);  // acos near 1 resolves no better
+  const Objective at_solution = objective(p, pair, r.X_WO);
+  EXPECT_NEAR(at_solution.deviation, r.deviation_cost, 1e-12 * r.deviation_cost);
+  // The contacts hold to a few nm: nearly all of the cost is the deviation.
+  EXPECT_LT(at_solution.contacts, 1e-4 * at_solution.deviation);
+  const double cost = at_solution.total();
+  const auto depends_on = [&](std::size_t j, std::size_t i) {
+    for (int k = static_cast<int>(j); k >= 0; k = p.objects[static_cast<std::size_t>(k)].parent) {
+      if (static_cast<std::size_t>(k) == i) {
+        return true;
+      }
+    }
+    return false;
+  };
+  for (std::size_t i = 0; i < p.objects.size(); ++i) {
+    if (!p.objects[i].variable) {
+      continue;
+    }
+    for (bool carry : {false, true}) {
+      for (int axis = 0; axis < 6; ++axis) {
+        for (double step : {1e-7, -1e-7}) {
+          Vector3d d = Vector3d::Zero();
+          d[axis % 3] = step;
+          const Vector3d w = axis < 3 ? d : Vector3d::Zero();
+          const Vector3d v = axis < 3 ? Vector3d::Zero() : d;
+          const Eigen::Matrix3d turn =
+              axis < 3 ? Eigen::AngleAxisd(step, w.normalized()).toRotationMatrix()
+                       : Eigen::Matrix3d::Identity();
+          const Vector3d origin = r.X_WO[i].translation();
+          std::vector<Pose> X = r.X_WO;
+          for (std::size_t j = 0; j < X.size(); ++j) {
+            if (j == i || (carry && depends_on(j, i))) {
+              X[j].linear() = turn * X[j].linear();
+              X[j].translation() = origin + turn * (X[j].translation() - origin) + v;
+            }
+          }
+          EXPECT_GE(objective(p, pair, X).total(), cost * (1.0 - 1e-9))
+              << p.objects[i].instance_id << (carry ? " with its dependents" : "") << " axis "
+              << axis << " step " << step;
+        }
+      }
+    }
+  }
+}
+
+TEST(FineLocalization, TheSolutionIsAMinimumOfTheObjective) {
+  const ShapeLibrary& lib = shapes();
+  const auto table_object = [&] {
+    return LocalizedObject{"table", lib.find("work_table"), Pose::Identity(), false, -1};
+  };
+  {
+    // A cube on the table, observed tilted and off the plane.
+    LocalizationProblem p;
+    p.objects.push_back(table_object());
+    p.objects.push_back({"cube", lib.find("cube"),
+                         tilted(at(0.1, -0.05, 0.0204, 0.3), 0.008, -0.006, 0.0), true, -1});
+    p.contacts.push_back(contact(p, 1, "bottom", 0, "top"));
+    SCOPED_TRACE("cube on the table");
+    expect_minimum(p, {-1});
+  }
+  {
+    // A stick in the block's hole (0.2 mm clearance per side), both observed off: the hole's
+    // opposite walls are clearance pairs.
+    LocalizationProblem p;
+    p.objects.push_back(table_object());
+    p.objects.push_back(
+        {"block", lib.find("block"), tilted(at(2e-4, -1e-4, 0.0202), 0.002, 0.0, 0.003), true, -1});
+    p.objects.push_back({"stick", lib.find("stick"),
+                         tilted(at(1.2e-4, -0.8e-4, 0.06, 0.2 * kDeg), 0.001, -0.0015, 0.0), true,
+                         -1});
+    for (const char* face : {"bottom_-y", "bottom_+x", "bottom_+y", "bottom_-x"}) {
+      p.contacts.push_back(contact(p, 1, face, 0, "top"));
+    }
+    p.contacts.push_back(contact(p, 2, "-x", 1, "hole_-x"));
+    p.contacts.push_back(contact(p, 2, "+x", 1, "hole_+x"));
+    p.contacts.push_back(contact(p, 2, "-y", 1, "hole_-y"));
+    p.contacts.push_back(contact(p, 2, "+y", 1, "hole_+y"));
+    SCOPED_TRACE("stick in the hole");
+    expect_minimum(p, {-1, -1, -1, -1, 5, 4, 7, 6});
+  }
+  {
+    // The paper's crenel layout with the ODL: the castle on the table, the block on its merlons
+    // (measured against the castle), the stick through the hole into the crenel (measured against
+    // the block). The block is observed 0.3 mm off the crenel: it must move on the castle.
+    LocalizationProblem p;
+    p.objects.push_back(table_object());
+    p.objects.push_back({"castle", lib.find("castle"),
+                         tilted(at(2e-4, -1e-4, 0.0403), 0.002, 0.0, 0.004), true, -1});
+    p.objects.push_back(
+        {"block", lib.find("block"), tilted(at(0.0203, 1e-4, 0.1003), 0.0, 0.002, 0.0), true, 1});
+    p.objects.push_back(
+        {"stick", lib.find("stick"), at(0.0199, 1e-4, 0.1102, 0.1 * kDeg), true, 2});
+    p.contacts.push_back(contact(p, 1, "bottom", 0, "top"));
+    p.contacts.push_back(contact(p, 2, "bottom_-x", 1, "merlon_center_top"));
+    p.contacts.push_back(contact(p, 2, "bottom_+x", 1, "merlon_right_top"));
+    p.contacts.push_back(contact(p, 3, "bottom", 1, "crenel_right_floor"));
+    p.contacts.push_back(contact(p, 3, "-x", 2, "hole_-x"));
+    p.contacts.push_back(contact(p, 3, "+x", 2, "hole_+x"));
+    p.contacts.push_back(contact(p, 3, "-y", 2, "hole_-y"));
+    p.contacts.push_back(contact(p, 3, "+y", 2, "hole_+y"));
+    p.contacts.push_back(contact(p, 3, "-x", 1, "merlon_center_right"));
+    p.contacts.push_back(contact(p, 3, "+x", 1, "merlon_right_inner"));
+    SCOPED_TRACE("castle, block and stick");
+    expect_minimum(p, {-1, -1, -1, -1, 5, 4, 7, 6, 9, 8});
+  }
 }
 
 }  // namespace

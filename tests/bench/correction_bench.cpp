@@ -26,11 +26,18 @@
 //                            also E: a square stick cannot turn in its square hole) all of it
 //   maintaining change       observed -> published, translation orthogonal to the normals' span
 //                            and rotation about the free axis
+//   relative to the partners the constrained error of the pose relative to each object it truly
+//                            touches (published pose of the object against that object's
+//                            published pose, vs the same in the truth), in the directions of the
+//                            contacts with that object; the largest over the partners. A block's
+//                            x on the table is known only as well as it was observed, and a stick
+//                            put between its walls inherits that in the absolute error; relative
+//                            to the block it is how well the contacts themselves were restored.
 // Relation right: status ok and post relation == true relation (failed transitions are wrong).
 // Time: wall time (steady_clock) of the correction and repair in correct_task
 // (CorrectedTask::correction_time_s, without its identify_transition), of
 // identify_transition alone and of settle_pose. Goals: relation right after >= 99.9 %,
-// constrained p95 <= 0.05 mm and <= 0.05 deg after, p95 <= 200 us per correction for tasks with
+// constrained p95 relative to the partners <= 0.05 mm and <= 0.05 deg after, p95 <= 200 us per correction for tasks with
 // at most 8 contacts. Exits 1 if a goal is missed (as dds_bench and e2e_latency).
 //
 //   correction_bench [--trials N] [--seed S] [--verbose]
@@ -102,14 +109,14 @@ struct Directions {
   Matrix3d rotation = Matrix3d::Zero();
 };
 
-Directions directions_of(const RelationState& state) {
+Directions directions_of(const std::vector<Vector3d>& normals) {
   Directions d;
-  if (state.contacts.empty()) {
+  if (normals.empty()) {
     return d;  // S: nothing constrained
   }
-  Eigen::Matrix3Xd N(3, static_cast<Eigen::Index>(state.contacts.size()));
-  for (std::size_t i = 0; i < state.contacts.size(); ++i) {
-    N.col(static_cast<Eigen::Index>(i)) = state.contacts[i].normal_W.normalized();
+  Eigen::Matrix3Xd N(3, static_cast<Eigen::Index>(normals.size()));
+  for (std::size_t i = 0; i < normals.size(); ++i) {
+    N.col(static_cast<Eigen::Index>(i)) = normals[i].normalized();
   }
   const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(N, Eigen::ComputeFullU);
   const Eigen::Vector3d s = svd.singularValues().head<3>();
@@ -132,6 +139,14 @@ Directions directions_of(const RelationState& state) {
   return d;
 }
 
+Directions directions_of(const RelationState& state) {
+  std::vector<Vector3d> normals;
+  for (const ContactPair& c : state.contacts) {
+    normals.push_back(c.normal_W);
+  }
+  return directions_of(normals);
+}
+
 Vector3d rotation_vector(const Matrix3d& R) {
   const Eigen::AngleAxisd aa(R);
   return aa.angle() * aa.axis();
@@ -143,6 +158,37 @@ std::pair<double, double> constrained_error(const Pose& X, const Pose& X_true,
   const Vector3d dt = X.translation() - X_true.translation();
   const Vector3d dr = rotation_vector(X.linear() * X_true.linear().transpose());
   return {(d.translation * dt).norm() * 1e3, (d.rotation * dr).norm() / kDeg};
+}
+
+// The partners of a true relation: per object the manipulated object touches, the true contact
+// normals with it in that object's frame.
+struct Partner {
+  std::string instance_id;
+  Pose X_WP_true = Pose::Identity();
+  Directions directions;  // in the partner's frame
+};
+
+// Constrained error of the manipulated object's pose relative to each object it touches [mm],
+// [deg], the largest over them: X_PO published against X_PO true, in the directions of the
+// contacts with that partner. The part of an error that a partner's own uncertain pose carries
+// along (a block's x on the table is only known as well as it was observed) cancels; what is left
+// is how well the contacts themselves were restored. Partners without a published pose count
+// with the truth's.
+std::pair<double, double> relative_error(const Pose& X, const Pose& X_true,
+                                         const std::vector<Partner>& partners,
+                                         const std::map<std::string, Pose>& published) {
+  double t = 0.0;
+  double r = 0.0;
+  for (const Partner& p : partners) {
+    const auto it = published.find(p.instance_id);
+    const Pose X_WP = it != published.end() ? it->second : p.X_WP_true;
+    const Pose X_PO = X_WP.inverse() * X;
+    const Pose X_PO_true = p.X_WP_true.inverse() * X_true;
+    const auto [dt, dr] = constrained_error(X_PO, X_PO_true, p.directions);
+    t = std::max(t, dt);
+    r = std::max(r, dr);
+  }
+  return {t, r};
 }
 
 // Change from X_from to X in the maintaining directions [mm], [deg].
@@ -161,6 +207,7 @@ struct TrueTask {
   Pose X_WO = Pose::Identity();
   RelationState relation;
   Directions directions;
+  std::vector<Partner> partners;
   bool on_fixed = false;  // every true contact is with a fixed object of the workcell (the table)
   WorldModel world;       // the true post world
 };
@@ -203,6 +250,14 @@ std::vector<PlayedScenario> load_scenarios(const IdentificationParams& identific
       t.relation = identify_relation(make_scene(world, task.instance_id, *p.shapes, "true post"),
                                      identification);
       t.directions = directions_of(t.relation);
+      std::map<std::string, std::vector<Vector3d>> normals;
+      for (const ContactPair& c : t.relation.contacts) {
+        const Pose& X_WP = world.find(c.environment_instance_id)->X_WO;
+        normals[c.environment_instance_id].push_back(X_WP.linear().transpose() * c.normal_W);
+      }
+      for (const auto& [other, list] : normals) {
+        t.partners.push_back({other, world.find(other)->X_WO, directions_of(list)});
+      }
       t.world = world;
       t.on_fixed = std::all_of(
           t.relation.contacts.begin(), t.relation.contacts.end(), [&](const ContactPair& c) {
@@ -234,6 +289,7 @@ struct Outcome {
   bool failed = false;  // no usable result (failed transition, InputError)
   char relation = '?';
   double t_mm = 0.0, r_deg = 0.0;    // constrained error vs truth
+  double pt_mm = 0.0, pr_deg = 0.0;  // constrained error relative to the partners
   double mt_mm = 0.0, mr_deg = 0.0;  // maintaining change from the observation
   double us = 0.0;
 };
@@ -269,7 +325,7 @@ const Outcome& outcome(const Sample& s, Method m) {
 
 struct Row {
   std::size_t n = 0, right = 0, failed = 0;
-  std::vector<double> t_mm, r_deg, mt_mm, mr_deg, us;
+  std::vector<double> t_mm, r_deg, pt_mm, pr_deg, mt_mm, mr_deg, us;
 };
 
 template <typename Pred>
@@ -285,6 +341,8 @@ Row aggregate(const std::vector<Sample>& samples, Method m, Pred pred) {
     row.failed += o.failed ? 1 : 0;
     row.t_mm.push_back(o.t_mm);
     row.r_deg.push_back(o.r_deg);
+    row.pt_mm.push_back(o.pt_mm);
+    row.pr_deg.push_back(o.pr_deg);
     row.mt_mm.push_back(o.mt_mm);
     row.mr_deg.push_back(o.mr_deg);
     row.us.push_back(o.us);
@@ -299,19 +357,20 @@ double pct(std::size_t k, std::size_t n) {
 void print_row(const std::string& scenario, Method m, const Row& r) {
   if (m == Method::kObserved) {
     std::printf(
-        "%-10s %-9s %6zu %7.2f%% %5zu | %6.3f %6.3f %6.3f %6.3f |      -      -      -"
-        "      - | %7.1f %7.1f\n",
+        "%-10s %-9s %6zu %7.2f%% %5zu | %6.3f %6.3f %6.3f %6.3f | %6.3f %6.3f |      -      -"
+        "      -      - | %7.1f %7.1f\n",
         scenario.c_str(), method_name(m), r.n, pct(r.right, r.n), r.failed, percentile(r.t_mm, 0.5),
         percentile(r.t_mm, 0.95), percentile(r.r_deg, 0.5), percentile(r.r_deg, 0.95),
-        percentile(r.us, 0.5), percentile(r.us, 0.95));
+        percentile(r.pt_mm, 0.95), percentile(r.pr_deg, 0.95), percentile(r.us, 0.5),
+        percentile(r.us, 0.95));
     return;
   }
   std::printf(
-      "%-10s %-9s %6zu %7.2f%% %5zu | %6.3f %6.3f %6.3f %6.3f | %6.3f %6.3f %6.3f %6.3f"
-      " | %7.1f %7.1f\n",
+      "%-10s %-9s %6zu %7.2f%% %5zu | %6.3f %6.3f %6.3f %6.3f | %6.3f %6.3f | %6.3f %6.3f %6.3f"
+      " %6.3f | %7.1f %7.1f\n",
       scenario.c_str(), method_name(m), r.n, pct(r.right, r.n), r.failed, percentile(r.t_mm, 0.5),
       percentile(r.t_mm, 0.95), percentile(r.r_deg, 0.5), percentile(r.r_deg, 0.95),
-      percentile(r.mt_mm, 0.5), percentile(r.mt_mm, 0.95), percentile(r.mr_deg, 0.5),
+      percentile(r.pt_mm, 0.95), percentile(r.pr_deg, 0.95), percentile(r.mt_mm, 0.5), percentile(r.mt_mm, 0.95), percentile(r.mr_deg, 0.5),
       percentile(r.mr_deg, 0.95), percentile(r.us, 0.5), percentile(r.us, 0.95));
 }
 
@@ -387,6 +446,14 @@ std::optional<Relation> relation_in(const WorldModel& world, const std::string& 
   }
 }
 
+std::map<std::string, Pose> poses_of(const WorldModel& world) {
+  std::map<std::string, Pose> out;
+  for (const ObjectInstance& o : world.objects) {
+    out[o.instance_id] = o.X_WO;
+  }
+  return out;
+}
+
 // Runs one trial of scenario `index`, appending a sample per task.
 void run_trial(const PlayedScenario& p, std::size_t index, std::mt19937_64& rng,
                const IdentificationParams& identification, const FineLocalizationParams& params,
@@ -447,6 +514,8 @@ void run_trial(const PlayedScenario& p, std::size_t index, std::mt19937_64& rng,
       o.relation = rel ? to_letter(*rel) : '!';
       o.right = rel && *rel == truth.relation.relation;
       std::tie(o.t_mm, o.r_deg) = constrained_error(X_obs, truth.X_WO, d);
+      std::tie(o.pt_mm, o.pr_deg) =
+          relative_error(X_obs, truth.X_WO, truth.partners, poses_of(post));
     }
 
     // The recognizer's settling heuristic, against the settled world before.
@@ -469,6 +538,8 @@ void run_trial(const PlayedScenario& p, std::size_t index, std::mt19937_64& rng,
       o.relation = rel ? to_letter(*rel) : '!';
       o.right = rel && *rel == truth.relation.relation;
       std::tie(o.t_mm, o.r_deg) = constrained_error(X_settled, truth.X_WO, d);
+      std::tie(o.pt_mm, o.pr_deg) =
+          relative_error(X_settled, truth.X_WO, truth.partners, poses_of(settled));
       std::tie(o.mt_mm, o.mr_deg) = maintaining_change(X_settled, X_obs, d);
       settled_before = std::move(settled);
     }
@@ -489,8 +560,17 @@ void run_trial(const PlayedScenario& p, std::size_t index, std::mt19937_64& rng,
         s.contacts = t.post.contacts.size();
         s.repairs = t.repairs.size();
         std::tie(o.t_mm, o.r_deg) = constrained_error(t.X_WO_post, truth.X_WO, d);
+        std::map<std::string, Pose> published;
+        for (const CorrectedObject& w : t.world) {
+          published[w.instance_id] = w.X_WO;
+        }
+        if (o.failed) {
+          published = poses_of(post);
+        }
+        std::tie(o.pt_mm, o.pr_deg) =
+            relative_error(t.X_WO_post, truth.X_WO, truth.partners, published);
         std::tie(o.mt_mm, o.mr_deg) = maintaining_change(t.X_WO_post, X_obs, d);
-        if (!o.right) {
+        if (!o.right || o.pt_mm > kGoalMm || o.pr_deg > kGoalDeg) {
           if (o.failed) {
             s.reason = t.reason;
           } else {
@@ -543,6 +623,8 @@ void run_trial(const PlayedScenario& p, std::size_t index, std::mt19937_64& rng,
         o.relation = '!';
         s.reason = std::string("InputError: ") + e.what();
         std::tie(o.t_mm, o.r_deg) = constrained_error(X_obs, truth.X_WO, d);
+        std::tie(o.pt_mm, o.pr_deg) =
+            relative_error(X_obs, truth.X_WO, truth.partners, poses_of(post));
       }
     }
     any_wrong = any_wrong || !s.corrected.right;
@@ -605,10 +687,10 @@ int run(int argc, char** argv) {
       opt.trials, static_cast<unsigned long long>(opt.seed), scenarios.size(), samples.size(),
       wall_s);
   std::printf(
-      "                                           | constrained error vs truth  | maintaining "
-      "change obs->pub |  time us\n"
-      "scenario   method         n   right  fail  | t50mm  t95mm r50deg r95deg | t50mm  t95mm "
-      "r50deg r95deg |   p50     p95\n");
+      "                                           | constrained error vs truth  | rel. partner  |"
+      " maintaining change obs->pub |  time us\n"
+      "scenario   method         n   right  fail  | t50mm  t95mm r50deg r95deg | t95mm r95deg |"
+      " t50mm  t95mm r50deg r95deg |   p50     p95\n");
   for (std::size_t i = 0; i < scenarios.size(); ++i) {
     for (const Method m : {Method::kObserved, Method::kSettled, Method::kCorrected}) {
       print_row(scenarios[i].name, m,
@@ -677,7 +759,7 @@ int run(int argc, char** argv) {
       "\nclean = the trials where this task and every earlier one drew inlier noise and every\n"
       "earlier task's corrected relation was right\n"
       "scenario     # object     true cont | observed settled corrected  clean    n | fail repd |"
-      " t95mm r95deg | clean t95mm r95deg | p95 us\n");
+      " t95mm r95deg | clean t95mm r95deg | clean rel. to partner | p95 us\n");
   for (std::size_t i = 0; i < scenarios.size(); ++i) {
     for (std::size_t k = 0; k < scenarios[i].tasks.size(); ++k) {
       const auto pred = [&](const Sample& s) { return s.scenario == i && s.task == k; };
@@ -695,12 +777,12 @@ int run(int argc, char** argv) {
       const TrueTask& t = scenarios[i].tasks[k];
       std::printf(
           "%-12s %zu %-10s %c %4zu | %7.2f %7.2f %8.2f %7.2f %4zu | %4zu %4zu | %5.3f %6.3f |"
-          "       %5.3f %6.3f | %6.0f\n",
+          "       %5.3f %6.3f |         %5.3f %6.3f | %6.0f\n",
           scenarios[i].name.c_str(), k + 1, t.instance_id.c_str(), to_letter(t.relation.relation),
           t.relation.contacts.size(), pct(ro.right, ro.n), pct(rs.right, rs.n), pct(rc.right, rc.n),
           pct(rk.right, rk.n), rk.n, rc.failed, repaired, percentile(rc.t_mm, 0.95),
           percentile(rc.r_deg, 0.95), percentile(rk.t_mm, 0.95), percentile(rk.r_deg, 0.95),
-          percentile(rc.us, 0.95));
+          percentile(rk.pt_mm, 0.95), percentile(rk.pr_deg, 0.95), percentile(rc.us, 0.95));
     }
   }
 
@@ -751,6 +833,24 @@ int run(int argc, char** argv) {
     }
   }
 
+  if (opt.verbose) {
+    std::printf(
+        "\nright corrected relations whose error relative to the partners misses the goal (the "
+        "first 3 per task)\n");
+    std::map<std::pair<std::size_t, std::size_t>, int> shown;
+    for (const Sample& s : samples) {
+      if (s.corrected.right && (s.corrected.pt_mm > kGoalMm || s.corrected.pr_deg > kGoalDeg) &&
+          ++shown[{s.scenario, s.task}] <= 3) {
+        const TrueTask& t = scenarios[s.scenario].tasks[s.task];
+        std::printf(
+            "  %s task %zu %s%s: %.3f mm %.3f deg relative (absolute %.3f mm %.3f deg); %s\n"
+            "        corrected contacts: %s\n        errors vs truth [mm]: %s\n",
+            scenarios[s.scenario].name.c_str(), s.task + 1, t.instance_id.c_str(),
+            s.outlier ? " (outlier)" : "", s.corrected.pt_mm, s.corrected.pr_deg, s.corrected.t_mm,
+            s.corrected.r_deg, s.reason.c_str(), s.corrected_contacts.c_str(), s.errors.c_str());
+      }
+    }
+  }
   if (left_out > 0) {
     std::printf("  (%zu more in cases of fewer than 5; --verbose lists every case and sample)\n",
                 left_out);
@@ -759,8 +859,8 @@ int run(int argc, char** argv) {
   // Goals.
   const Row all = aggregate(samples, Method::kCorrected, [](const Sample&) { return true; });
   const double right = static_cast<double>(all.right) / static_cast<double>(all.n);
-  const double t95 = percentile(all.t_mm, 0.95);
-  const double r95 = percentile(all.r_deg, 0.95);
+  const double t95 = percentile(all.pt_mm, 0.95);
+  const double r95 = percentile(all.pr_deg, 0.95);
   const double us95 = percentile(small.us, 0.95);
   const bool ok_right = right >= kGoalRight;
   const bool ok_t = t95 <= kGoalMm;
@@ -769,10 +869,14 @@ int run(int argc, char** argv) {
   std::printf("\ngoals (corrected, pooled)\n");
   std::printf("  relation right             %8.3f %%  (goal >= %.1f %%)   %s\n", 100.0 * right,
               100.0 * kGoalRight, ok_right ? "met" : "MISSED");
-  std::printf("  constrained translation p95 %7.4f mm (goal <= %.2f mm)  %s\n", t95, kGoalMm,
-              ok_t ? "met" : "MISSED");
-  std::printf("  constrained rotation p95    %7.4f deg (goal <= %.2f deg) %s\n", r95, kGoalDeg,
-              ok_r ? "met" : "MISSED");
+  std::printf(
+      "  constrained error p95 vs truth, absolute: %.4f mm, %.4f deg (with the partners' own\n"
+      "    observation error in their free directions, which no contact can correct)\n",
+      percentile(all.t_mm, 0.95), percentile(all.r_deg, 0.95));
+  std::printf("  constrained translation p95 relative to the partners %7.4f mm (goal <= %.2f mm)  %s\n",
+              t95, kGoalMm, ok_t ? "met" : "MISSED");
+  std::printf("  constrained rotation p95 relative to the partners    %7.4f deg (goal <= %.2f deg) %s\n",
+              r95, kGoalDeg, ok_r ? "met" : "MISSED");
   std::printf("  time p95, <= %zu contacts    %7.1f us (goal <= %.0f us)   %s\n", kGoalContacts,
               us95, kGoalUs, ok_us ? "met" : "MISSED");
   return ok_right && ok_t && ok_r && ok_us ? 0 : 1;

@@ -205,7 +205,8 @@ std::string format_mm(double metres) {
   return s.str();
 }
 
-// The depth of p_O inside `shape` measured to its nearest face plane, or 0 when outside.
+}  // namespace
+
 double depth_inside(const Polyhedron& shape, const Vector3d& p_O) {
   if (!shape.contains(p_O)) {
     return 0.0;
@@ -216,8 +217,6 @@ double depth_inside(const Polyhedron& shape, const Vector3d& p_O) {
   }
   return depth;
 }
-
-}  // namespace
 
 ContactShape::ContactShape(Polyhedron shape) : shape_(std::move(shape)) {
   triangles_.reserve(shape_.faces.size());

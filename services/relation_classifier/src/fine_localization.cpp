@@ -249,7 +249,7 @@ class Solver {
     // partner on the same object first, else the nearest plane.
     const double cos_pair = std::cos(params_.pair_angle_rad);
     for (std::size_t i = 0; i < contacts_.size(); ++i) {
-      if (contacts_[i].partner >= 0 || contacts_[i].points_O.empty()) {
+      if (contacts_[i].partner >= 0 || contacts_[i].points_O.empty() || keep_out(contacts_[i])) {
         continue;
       }
       const Vector3d n_i = X0_[static_cast<std::size_t>(contacts_[i].contact.other)].linear() *
@@ -258,7 +258,8 @@ class Solver {
       double best_score = std::numeric_limits<double>::infinity();
       for (std::size_t j = i + 1; j < contacts_.size(); ++j) {
         const Prepared& c = contacts_[j];
-        if (c.partner >= 0 || c.points_O.empty() || c.contact.object != contacts_[i].contact.object ||
+        if (c.partner >= 0 || c.points_O.empty() || keep_out(c) ||
+            c.contact.object != contacts_[i].contact.object ||
             c.contact.face == contacts_[i].contact.face) {
           continue;
         }
@@ -282,10 +283,14 @@ class Solver {
     }
     // The rows, in the order evaluate() writes them: per contact the normal mismatch, then with
     // an overlap the flatness, and the plane term or the pair's centring (once) and its hinge;
-    // then the soft terms.
+    // per keep-out constraint a hinge per point; then the soft terms.
     rows_ = 0;
     for (std::size_t i = 0; i < contacts_.size(); ++i) {
       const Prepared& c = contacts_[i];
+      if (keep_out(c)) {
+        rows_ += static_cast<int>(c.points_O.size());
+        continue;
+      }
       rows_ += 3;
       if (!c.points_O.empty()) {
         rows_ += static_cast<int>(c.points_O.size()) + 1;
@@ -399,6 +404,20 @@ class Solver {
       const Prepared& c = contacts_[i];
       const int o = c.contact.object;
       const int p = c.contact.other;
+      if (keep_out(c)) {
+        // No point inside the partner's plane; outside, the term and its derivative are zero.
+        for (std::size_t k = 0; k < c.points_O.size(); ++k) {
+          const int at = c.first_point + static_cast<int>(k);
+          const double g = gap_[static_cast<std::size_t>(at)];
+          r[row] = wd * std::min(0.0, g);
+          if (normal != nullptr && g < 0.0) {
+            const Gradient d = wd * gap_d_.col(at);
+            add(*normal, r[row], {{o, d.head<6>().transpose()}, {p, d.tail<6>().transpose()}});
+          }
+          ++row;
+        }
+        continue;
+      }
       const Vector3d n_O = X[static_cast<std::size_t>(o)].linear() * c.normal_O;
       const Vector3d n_P = X[static_cast<std::size_t>(p)].linear() * c.normal_P;
       const Vector3d dn = wa * (n_O + n_P);
@@ -514,6 +533,15 @@ class Solver {
     for (const Prepared& c : contacts_) {
       ContactResidual out;
       out.contact = c.contact;
+      if (keep_out(c)) {
+        // How deep the deepest point lies inside the partner's plane.
+        gaps(c, X, g);
+        out.gap_m = g.empty() ? 0.0 : *std::min_element(g.begin(), g.end());
+        out.distance_m = std::max(0.0, -out.gap_m);
+        result.max_distance_m = std::max(result.max_distance_m, out.distance_m);
+        result.residuals.push_back(out);
+        continue;
+      }
       const Vector3d n_O = X[static_cast<std::size_t>(c.contact.object)].linear() * c.normal_O;
       const Vector3d n_P = X[static_cast<std::size_t>(c.contact.other)].linear() * c.normal_P;
       out.angle_rad = std::acos(std::clamp(-n_O.dot(n_P), -1.0, 1.0));
@@ -538,6 +566,8 @@ class Solver {
       result.residuals.push_back(out);
     }
   }
+
+  static bool keep_out(const Prepared& c) { return c.contact.kind == ContactKind::kKeepOut; }
 
   const LocalizationProblem& problem_;
   const FineLocalizationParams& params_;

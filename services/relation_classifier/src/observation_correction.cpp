@@ -78,6 +78,8 @@ struct Attempt {
   std::vector<ContactPair> contacts;
   std::vector<ContactRepair> repairs;
   std::vector<Pose> X_WO;  // every object after the correction
+  std::vector<bool> variable;  // the objects the solve moved
+  bool solved_only = false;    // solved, equations and bounds hold, geometry not tested yet
   bool consistent = false;
   bool supported = false;
   std::string problem;  // why it is inconsistent
@@ -152,11 +154,15 @@ bool has(const std::vector<ContactPair>& set, const ContactPair& c) {
 
 class Corrector {
  public:
+  /// `facing`: the face pairs of the manipulated object with opposite normals near it, whose
+  /// faces it must not be pushed through.
   Corrector(const Objects& objects, const IdentificationParams& identification,
-            const FineLocalizationParams& params)
-      : objects_(objects), identification_(identification), params_(params) {}
+            const FineLocalizationParams& params, const std::vector<ContactPair>& facing)
+      : objects_(objects), identification_(identification), params_(params), facing_(facing) {}
 
-  Attempt evaluate(std::vector<ContactPair> contacts, std::vector<ContactRepair> repairs) const {
+  /// Solves the set and tests what the solution itself tells: the contact equations and the
+  /// correction bounds. `solved_only` is then true if those hold and finish() must follow.
+  Attempt solve(std::vector<ContactPair> contacts, std::vector<ContactRepair> repairs) const {
     Attempt a;
     a.contacts = std::move(contacts);
     a.repairs = std::move(repairs);
@@ -205,9 +211,47 @@ class Corrector {
     const LocalizationResult result = localize(problem, params_);
     a.cost = result.deviation_cost;
     a.X_WO = carry_dependents(result.X_WO, variable);
-    a.problem = check(a, result, variable);
-    a.consistent = a.problem.empty();
+    a.variable = std::move(variable);
+    a.problem = check_equations(a, result);
+    a.solved_only = a.problem.empty();
     return a;
+  }
+
+  /// The pose of the manipulated object nearest to its observation that lies inside none of the
+  /// `faces` partners (the earlier objects stay).
+  Pose push_out(const std::vector<ContactPair>& faces) const {
+    const int m = objects_.manipulated;
+    LocalizationProblem problem;
+    for (std::size_t i = 0; i < objects_.ids.size(); ++i) {
+      LocalizedObject o;
+      o.instance_id = objects_.ids[i];
+      o.shape = objects_.shapes[i];
+      o.X_WO = objects_.X_WO[i];
+      o.variable = static_cast<int>(i) == m;
+      problem.objects.push_back(std::move(o));
+    }
+    for (const ContactPair& c : faces) {
+      problem.contacts.push_back({m, c.manipulated_face, objects_.find(c.environment_instance_id),
+                                  c.environment_face, ContactKind::kKeepOut});
+    }
+    return localize(problem, params_).X_WO[static_cast<std::size_t>(m)];
+  }
+
+  /// Solves and tests the set completely.
+  Attempt evaluate(std::vector<ContactPair> contacts, std::vector<ContactRepair> repairs) const {
+    Attempt a = solve(std::move(contacts), std::move(repairs));
+    finish(a);
+    return a;
+  }
+
+  /// The tests that need the geometry at the corrected poses (penetration, the contacts found
+  /// there), for an attempt whose equations and bounds hold.
+  void finish(Attempt& a) const {
+    if (a.solved_only) {
+      a.problem = check_geometry(a);
+      a.solved_only = false;
+    }
+    a.consistent = a.problem.empty();
   }
 
  private:
@@ -237,9 +281,8 @@ class Corrector {
     return X;
   }
 
-  std::string check(Attempt& a, const LocalizationResult& result,
-                    const std::vector<bool>& variable) const {
-    const int m = objects_.manipulated;
+  std::string check_equations(const Attempt& a, const LocalizationResult& result) const {
+    const std::vector<bool>& variable = a.variable;
     // Convergence itself is not asked for: what counts is whether the equations hold.
     for (const ContactResidual& r : result.residuals) {
       const std::string& object = objects_.ids[static_cast<std::size_t>(r.contact.object)];
@@ -272,6 +315,12 @@ class Corrector {
                "): a wrong observation";
       }
     }
+    return {};
+  }
+
+  std::string check_geometry(Attempt& a) const {
+    const int m = objects_.manipulated;
+    const std::vector<bool>& variable = a.variable;
     for (std::size_t i = 0; i < variable.size(); ++i) {
       if (!variable[i]) {
         continue;
@@ -281,6 +330,9 @@ class Corrector {
                                           params_.penetration_tolerance_m)) {
         return "corrected, '" + objects_.ids[i] + "' " + *p;
       }
+    }
+    if (const auto p = face_through_face(a.X_WO)) {
+      return "corrected, '" + objects_.ids[static_cast<std::size_t>(m)] + "' " + *p;
     }
     // Exactly the assumed contacts at the corrected pose.
     const Environment around = objects_.environment(m, a.X_WO);
@@ -314,9 +366,52 @@ class Corrector {
     return {};
   }
 
+  // The vertex test misses a face pushed through a face with no vertex inside (a stick 2 mm into
+  // the wall of its hole, its corners above and below the block): the middle of each facing
+  // pair's overlap, and its corners half-way to the middle, must not lie inside the partner.
+  std::optional<std::string> face_through_face(const std::vector<Pose>& X) const {
+    const auto m = static_cast<std::size_t>(objects_.manipulated);
+    const ContactShape& shape = *objects_.shapes[m];
+    double worst = params_.penetration_tolerance_m;
+    std::optional<std::string> result;
+    for (const ContactPair& c : facing_) {
+      const int o = objects_.find(c.environment_instance_id);
+      if (o < 0) {
+        continue;
+      }
+      const auto e = static_cast<std::size_t>(o);
+      const std::vector<Vector3d> corners = overlap_vertices_O(
+          shape, X[m], c.manipulated_face, *objects_.shapes[e], X[e], c.environment_face);
+      if (corners.empty()) {
+        continue;
+      }
+      Vector3d middle = Vector3d::Zero();
+      for (const Vector3d& p : corners) {
+        middle += p;
+      }
+      middle /= static_cast<double>(corners.size());
+      const Pose X_EO = X[e].inverse() * X[m];
+      const auto test = [&](const Vector3d& p_O) {
+        const double depth = depth_inside(objects_.shapes[e]->shape(), X_EO * p_O);
+        if (depth > worst) {
+          worst = depth;
+          result = "penetrates '" + c.environment_instance_id + "' by " + mm(depth) + " (its face " +
+                   face_name(shape, c.manipulated_face) + " lies inside face " +
+                   face_name(*objects_.shapes[e], c.environment_face) + ")";
+        }
+      };
+      test(middle);
+      for (const Vector3d& p : corners) {
+        test(0.5 * (p + middle));
+      }
+    }
+    return result;
+  }
+
   const Objects& objects_;
   const IdentificationParams& identification_;
   const FineLocalizationParams& params_;
+  const std::vector<ContactPair>& facing_;
 };
 
 // Every way to change the contact set by exactly `changes` drops and additions.
@@ -483,7 +578,14 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
     }
   }
 
-  const Corrector corrector(objects, identification, params);
+  // Face pairs with opposite normals within twice the repair window: what a correction must not
+  // push the object through, and what an outlier is pushed out of. Wider than the repair window
+  // since a tilted face lies deeper inside at one end.
+  ContactParams wide = loose;
+  wide.distance_tolerance_m = 2.0 * loose.distance_tolerance_m;
+  const std::vector<ContactPair> facing =
+      find_contacts(*objects.shapes[m], X_WO_observed, environment, wide);
+  const Corrector corrector(objects, identification, params, facing);
   // An attempt with the set `to`, its differences from the observed set recorded as repairs.
   const auto attempt = [&](std::vector<ContactPair> to, const std::string& why_added,
                            const std::string& why_dropped) {
@@ -498,79 +600,139 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
         repairs.push_back({c, true, why_added});
       }
     }
-    return corrector.evaluate(std::move(to), std::move(repairs));
+    return corrector.solve(std::move(to), std::move(repairs));
   };
-
-  Attempt chosen = corrector.evaluate(observed, {});
-  const std::string first_problem = chosen.problem;
-  // The contacts where the correction put it: faces that only looked touching (an edge strip of
-  // a face observed a little low) part, faces it was brought onto join.
-  for (int round = 0; round < 3 && !chosen.consistent && chosen.found_differs; ++round) {
-    Attempt refined = attempt(chosen.found, "a contact at the corrected pose",
-                              "no contact at the corrected pose");
-    chosen = std::move(refined);
-  }
-  if (!chosen.consistent) {
-    chosen = corrector.evaluate(observed, {});
-  }
-
-  // Repairs change whole groups of coplanar face pairs: a block's bottom is four trapezoids on
-  // the table, one contact.
-  const std::vector<std::vector<ContactPair>> present = group_contacts(objects, observed);
-  std::vector<ContactPair> near;
-  for (const ContactPair& c : candidates) {
-    if (!has(observed, c)) {
-      near.push_back(c);
-    }
-  }
-  const std::vector<std::vector<ContactPair>> missing = group_contacts(objects, near);
-  const auto changed_set = [&](const std::vector<std::size_t>& drops,
-                               const std::vector<std::size_t>& adds) {
-    std::vector<ContactPair> set;
-    for (std::size_t g = 0; g < present.size(); ++g) {
-      if (std::find(drops.begin(), drops.end(), g) == drops.end()) {
-        set.insert(set.end(), present[g].begin(), present[g].end());
+  // Of solved attempts, the first by `rank` that is consistent: the geometry tests, the costly
+  // part, run only until one passes.
+  const auto first_consistent = [&](std::vector<Attempt>& solved, const auto& rank) {
+    std::sort(solved.begin(), solved.end(),
+              [&](const Attempt& a, const Attempt& b) { return rank(a) < rank(b); });
+    std::optional<Attempt> best;
+    for (Attempt& a : solved) {
+      corrector.finish(a);
+      if (a.consistent) {
+        best = std::move(a);
+        break;
       }
     }
-    for (std::size_t g : adds) {
-      set.insert(set.end(), missing[g].begin(), missing[g].end());
-    }
-    return set;
+    return best;
   };
-  if (!chosen.consistent || !chosen.supported) {
-    const bool was_consistent = chosen.consistent;
-    const std::string why =
-        was_consistent ? "nothing supported '" + id + "' against gravity" : first_problem;
+
+  const Attempt as_observed = corrector.evaluate(observed, {});
+  const std::string first_problem = as_observed.problem;
+
+  // The observed and the candidate contacts that are not in `set`.
+  const auto candidates_besides = [&](const std::vector<ContactPair>& set) {
+    std::vector<ContactPair> out;
+    for (const ContactPair& c : observed) {
+      if (!has(set, c)) {
+        out.push_back(c);
+      }
+    }
+    for (const ContactPair& c : candidates) {
+      if (!has(set, c) && !has(out, c)) {
+        out.push_back(c);
+      }
+    }
+    return out;
+  };
+  // Repairs change whole groups of coplanar face pairs (a block's bottom is four trapezoids on
+  // the table, one contact), starting from `base`: groups of it dropped, groups of the other
+  // candidates added, fewer changes first, supported sets first, then the smaller deviation.
+  const auto repair_from = [&](const std::vector<ContactPair>& base, bool base_consistent,
+                               const std::string& why) {
+    const std::vector<std::vector<ContactPair>> present = group_contacts(objects, base);
+    const std::vector<std::vector<ContactPair>> missing =
+        group_contacts(objects, candidates_besides(base));
+    const auto changed_set = [&](const std::vector<std::size_t>& drops,
+                                 const std::vector<std::size_t>& adds) {
+      std::vector<ContactPair> set;
+      for (std::size_t g = 0; g < present.size(); ++g) {
+        if (std::find(drops.begin(), drops.end(), g) == drops.end()) {
+          set.insert(set.end(), present[g].begin(), present[g].end());
+        }
+      }
+      for (std::size_t g : adds) {
+        set.insert(set.end(), missing[g].begin(), missing[g].end());
+      }
+      return set;
+    };
     std::optional<Attempt> best;
     for (int changes = 1; changes <= params.max_repair_changes && !best; ++changes) {
+      std::vector<Attempt> solved;
       for_each_change(present.size(), missing.size(), changes,
                       [&](const std::vector<std::size_t>& drops,
                           const std::vector<std::size_t>& adds) {
                         Attempt a = attempt(changed_set(drops, adds),
                                             "missed by the observation: " + why,
                                             "spurious: " + why);
-                        if (!a.consistent || (!a.supported && was_consistent)) {
-                          return;
-                        }
-                        const auto rank = [](const Attempt& x) {
-                          return std::make_pair(x.supported ? 0 : 1, x.cost);
-                        };
-                        if (!best || rank(a) < rank(*best)) {
-                          best = std::move(a);
+                        if (a.solved_only && (a.supported || !base_consistent)) {
+                          solved.push_back(std::move(a));
                         }
                       });
+      best = first_consistent(solved, [](const Attempt& x) {
+        return std::make_pair(x.supported ? 0 : 1, x.cost);
+      });
     }
-    if (best) {
+    return best;
+  };
+  // The contacts where the correction put it: faces that only looked touching (an edge strip of
+  // a face observed a little low) part, faces it was brought onto join.
+  const auto refine = [&](Attempt a) {
+    for (int round = 0; round < 3 && !a.consistent && a.found_differs; ++round) {
+      Attempt refined = attempt(a.found, "a contact at the corrected pose",
+                                "no contact at the corrected pose");
+      corrector.finish(refined);
+      a = std::move(refined);
+    }
+    return a;
+  };
+  Attempt chosen = refine(as_observed);
+  if (!chosen.consistent) {
+    chosen = as_observed;
+  }
+  if (!chosen.consistent || !chosen.supported) {
+    const std::string why =
+        chosen.consistent ? "nothing supported '" + id + "' against gravity" : first_problem;
+    if (std::optional<Attempt> best = repair_from(observed, chosen.consistent, why)) {
       chosen = std::move(*best);
     }
   }
+  // An outlier: an observation so far off that the object lies inside its neighbours (3 mm into
+  // a wall that leaves 0.2 mm of clearance) gives contacts that no repair of a few changes mends.
+  // The pose nearest to the observation that keeps out of every face within the repair window is
+  // the start instead; the contacts found there are repaired as the observed ones are. So is an
+  // observation that nothing consistent near it supported.
+  if (!chosen.consistent || !chosen.supported) {
+    const Pose pushed = corrector.push_out(facing);
+    const std::vector<ContactPair> start =
+        find_contacts(*objects.shapes[m], pushed, environment, identification.contacts);
+    Attempt a = refine([&] {
+      Attempt s = attempt(start, "pushed out of its neighbours: " + first_problem,
+                          "pushed out of its neighbours: " + first_problem);
+      corrector.finish(s);
+      return s;
+    }());
+    if (!a.consistent || !a.supported) {
+      const std::string why = a.consistent ? "nothing supported '" + id + "' against gravity"
+                                           : "pushed out of its neighbours: " + first_problem;
+      if (std::optional<Attempt> best = repair_from(a.contacts, a.consistent, why)) {
+        a = std::move(*best);
+      }
+    }
+    // Only a supported outcome: one that drops every contact says no more than the failure.
+    if (a.consistent && a.supported) {
+      chosen = std::move(a);
+    }
+  }
+  const std::vector<std::vector<ContactPair>> missing =
+      group_contacts(objects, candidates_besides({}));
   // Faces within the observation error of a contact are one: a group of candidate contacts whose
   // addition keeps the set consistent and costs the observations at most snap_chi2 more is
   // added (a stick whose wall the noise moved 1.2 mm away is still between both walls).
   if (chosen.consistent) {
     for (int round = 0; round < 3; ++round) {
-      std::optional<Attempt> best;
-      double best_delta = 0.0;
+      std::vector<Attempt> solved;
       for (const std::vector<ContactPair>& group : missing) {
         if (has(chosen.contacts, group.front())) {
           continue;
@@ -578,15 +740,16 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
         std::vector<ContactPair> set = chosen.contacts;
         set.insert(set.end(), group.begin(), group.end());
         Attempt a = attempt(std::move(set), "", "");
-        const double d = a.cost - chosen.cost;
-        if (a.consistent && d <= params.snap_chi2 && (!best || a.cost < best->cost)) {
-          best = std::move(a);
-          best_delta = d;
+        if (a.solved_only && a.cost - chosen.cost <= params.snap_chi2) {
+          solved.push_back(std::move(a));
         }
       }
+      std::optional<Attempt> best =
+          first_consistent(solved, [](const Attempt& x) { return x.cost; });
       if (!best) {
         break;
       }
+      const double best_delta = best->cost - chosen.cost;
       char delta[64];
       std::snprintf(delta, sizeof delta, "%.1f", best_delta);
       for (ContactRepair& r : best->repairs) {

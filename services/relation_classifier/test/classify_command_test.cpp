@@ -158,9 +158,10 @@ TEST(relation_classify_command, BadInputExitsWithOne) {
   EXPECT_NE(r.err.find("parse error"), std::string::npos) << r.err;
 
   const TempFile sunk(
-      world_model_to_json(world({table(), object("block-1", "block", at(0, 0, 0.015))}, "block-1"))
+      world_model_to_json(world({table(), object("block-1", "block", at(0, 0, 0.014))}, "block-1"))
           .dump());
-  // 5 mm inside the table: beyond what a correction may fix, so no consistent configuration.
+  // 6 mm inside the table: beyond what a correction may fix (5 mm), so no consistent
+  // configuration.
   r = run({sunk.path()});
   EXPECT_EQ(r.code, 0) << r.err;
   const nlohmann::json sunk_out = nlohmann::json::parse(r.out);

@@ -217,6 +217,33 @@ TEST(FineLocalization, AFloatingObjectGetsItsMissedSupport) {
   EXPECT_NEAR(task.transition.X_WO_post.translation().z(), 0.04, 1e-6);
 }
 
+// An outlier: the stick in the blind hole (H) observed 2.5 mm into the hole's -x wall and tilted
+// 2.5 deg. The walls leave 0.2 mm of clearance, so the contacts found there (the table only) are
+// no start for a repair of one or two changes; pushed out of the walls first, it is H again,
+// centred in the hole and on the table.
+TEST(FineLocalization, AnObservationInsideTheWallsIsPushedOutAndRepaired) {
+  const WorldModel truth = stick_into_blind_hole();
+  const Pose X_true = truth.find("stick-1")->X_WO;
+  const Pose X_obs = tilted(shifted(X_true, -2.5e-3, 0.0, 0.0), 0, 2.5 * kDeg, 0);
+  const WorldModel post = observed(truth, X_obs);
+  const CorrectedTask task =
+      run(without_manipulated(post), post, initial_correction_state(workcell()));
+  ASSERT_EQ(task.transition.status, TransitionStatus::kOk) << task.transition.reason;
+  EXPECT_EQ(task.transition.post.relation, Relation::kH);
+  EXPECT_FALSE(task.transition.repairs.empty());
+  for (const ContactRepair& r : task.transition.repairs) {
+    EXPECT_NE(r.reason.find("pushed out"), std::string::npos) << r.reason;
+  }
+  // Upright on the table and centred in the hole; the block, observed as well, took its share.
+  const Pose& X = task.transition.X_WO_post;
+  EXPECT_NEAR((X.linear() * Vector3d::UnitZ()).z(), 1.0, 1e-9);
+  EXPECT_NEAR(X.translation().z(), X_true.translation().z(), 1e-6);
+  const Pose X_BS = corrected(task.transition, "block-1").X_WO.inverse() * X;
+  EXPECT_NEAR(X_BS.translation().x(), 0.0, 1e-6);
+  EXPECT_NEAR(X_BS.translation().y(), 0.0, 1e-6);
+  EXPECT_NEAR(rpy_from_rotation(X_BS.linear()).z(), 0.0, 1e-5);
+}
+
 TEST(FineLocalization, AContradictingContactIsDropped) {
   // A cube on the table beside a plate leaning 1.2 deg: observed half-way between, both faces
   // look like contacts, but no cube lies flat on both. The plate contact goes: the table

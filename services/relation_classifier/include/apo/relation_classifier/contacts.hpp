@@ -139,6 +139,10 @@ std::vector<ContactPair> find_contacts_brute_force(const ContactShape& manipulat
 std::optional<std::string> find_penetration(const ContactShape& manipulated, const Pose& X_WO,
                                             const Environment& environment, double tolerance_m);
 
+/// The depth of point p_O (object frame) inside `shape` measured to its nearest face plane (a
+/// lower bound of the true depth), or 0 when it lies outside.
+double depth_inside(const Polyhedron& shape, const Eigen::Vector3d& p_O);
+
 /// Overlap [m^2] of manipulated face `manipulated_face` at X_WO, projected along the
 /// environment face's normal onto its plane, with face `environment_face` of environment object
 /// `environment_index`; the distance between the planes is not checked.

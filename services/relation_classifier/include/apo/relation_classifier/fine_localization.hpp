@@ -81,6 +81,16 @@ struct LocalizedObject {
   int parent = -1;
 };
 
+/// What a contact constraint asks for.
+enum class ContactKind {
+  /// The face lies on the partner's plane with opposite normals (centred in a clearance pair).
+  kContact,
+  /// The face only keeps out of the partner: no point of its overlap lies inside the partner's
+  /// plane; nothing pulls it onto the plane or turns it (an observation pushed out of the
+  /// objects it was seen inside).
+  kKeepOut,
+};
+
 /// A face `face` of object `object` lying on face `other_face` of object `other` (indices into
 /// LocalizationProblem::objects).
 struct ContactConstraint {
@@ -88,6 +98,7 @@ struct ContactConstraint {
   int face = 0;
   int other = 0;
   int other_face = 0;
+  ContactKind kind = ContactKind::kContact;
 };
 
 struct LocalizationProblem {
@@ -99,11 +110,12 @@ struct LocalizationProblem {
 struct ContactResidual {
   ContactConstraint contact;
   /// Largest distance of an overlap vertex from the partner plane, or for a clearance pair the
-  /// distance from the middle of the clearance and the flatness [m].
+  /// distance from the middle of the clearance and the flatness; for a keep-out constraint the
+  /// depth of the deepest vertex inside the partner's plane [m].
   double distance_m = 0.0;
-  /// Angle between the face normal and the reversed partner normal [rad].
+  /// Angle between the face normal and the reversed partner normal (0 for keep-out) [rad].
   double angle_rad = 0.0;
-  /// Mean gap to the partner plane (negative: inside it) [m].
+  /// Mean gap to the partner plane (negative: inside it); for keep-out the smallest gap [m].
   double gap_m = 0.0;
   /// True if centred against an opposite contact.
   bool paired = false;

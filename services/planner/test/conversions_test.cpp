@@ -61,9 +61,11 @@ TEST(Conversions, FailedPlansCarryAReasonWithinTheLimit) {
 // regressions/cdr/failed-plan-invalid-grasp).
 TEST(Conversions, AFailedPlansGraspIsIgnored) {
   msg::TaskPlan m;
+  m.segment_id(1);
+  m.header().segment_id(1);
+  m.header().frame_id("world");
   m.status(msg::PLAN_FAILED);
   m.reason("no grasp fits");
-  m.header().frame_id("world");
   m.grasp().X_OG().orientation().w(0.0);
   ASSERT_TRUE(msg::validate(m).ok()) << msg::validate(m).error;
   const TaskPlan plan = from_msg(m);

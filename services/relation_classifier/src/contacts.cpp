@@ -207,13 +207,14 @@ std::string format_mm(double metres) {
 
 }  // namespace
 
-double depth_inside(const Polyhedron& shape, const Vector3d& p_O) {
-  if (!shape.contains(p_O)) {
-    return 0.0;
-  }
+double depth_inside(const Polyhedron& shape, const Vector3d& p_O, double at_least_m) {
   double depth = std::numeric_limits<double>::infinity();
   for (const Face& f : shape.faces) {
     depth = std::min(depth, std::abs(f.normal_O.dot(p_O) - f.offset_m));
+  }
+  // The winding number is the costly part: only for points that could be deep enough.
+  if (depth <= at_least_m || !shape.bounds().contains(p_O) || !shape.contains(p_O)) {
+    return 0.0;
   }
   return depth;
 }
@@ -400,7 +401,7 @@ std::optional<std::string> find_penetration(const ContactShape& manipulated, con
     const Pose X_EW = object.X_WO.inverse();
     for (std::size_t v = 0; v < shape.vertices_O.size(); ++v) {
       const Vector3d p_W = X_WO * shape.vertices_O[v];
-      const double depth = depth_inside(other, X_EW * p_W);
+      const double depth = depth_inside(other, X_EW * p_W, worst);
       if (depth > worst) {
         worst = depth;
         result = "penetrates '" + object.instance_id + "' by " + format_mm(depth) + " (vertex " +
@@ -412,7 +413,7 @@ std::optional<std::string> find_penetration(const ContactShape& manipulated, con
       if (!box.contains(p_W)) {
         continue;
       }
-      const double depth = depth_inside(shape, X_OW * p_W);
+      const double depth = depth_inside(shape, X_OW * p_W, worst);
       if (depth > worst) {
         worst = depth;
         result = "penetrates '" + object.instance_id + "' by " + format_mm(depth) + " (vertex " +

@@ -392,7 +392,7 @@ class Corrector {
       middle /= static_cast<double>(corners.size());
       const Pose X_EO = X[e].inverse() * X[m];
       const auto test = [&](const Vector3d& p_O) {
-        const double depth = depth_inside(objects_.shapes[e]->shape(), X_EO * p_O);
+        const double depth = depth_inside(objects_.shapes[e]->shape(), X_EO * p_O, worst);
         if (depth > worst) {
           worst = depth;
           result = "penetrates '" + c.environment_instance_id + "' by " + mm(depth) + " (its face " +

@@ -140,8 +140,8 @@ std::optional<std::string> find_penetration(const ContactShape& manipulated, con
                                             const Environment& environment, double tolerance_m);
 
 /// The depth of point p_O (object frame) inside `shape` measured to its nearest face plane (a
-/// lower bound of the true depth), or 0 when it lies outside.
-double depth_inside(const Polyhedron& shape, const Eigen::Vector3d& p_O);
+/// lower bound of the true depth), or 0 when it lies outside or not deeper than `at_least_m`.
+double depth_inside(const Polyhedron& shape, const Eigen::Vector3d& p_O, double at_least_m = 0.0);
 
 /// Overlap [m^2] of manipulated face `manipulated_face` at X_WO, projected along the
 /// environment face's normal onto its plane, with face `environment_face` of environment object

@@ -110,13 +110,19 @@ class Solver {
     for (const LocalizedObject& o : problem.objects) {
       X0_.push_back(o.X_WO);
     }
+    start_ = X0_;
+    if (!problem.start.empty()) {
+      for (const int k : slot_) {
+        start_[static_cast<std::size_t>(k)] = problem.start[static_cast<std::size_t>(k)];
+      }
+    }
     prepare();
   }
 
   LocalizationResult solve() {
     const int n = static_cast<int>(6 * slot_.size());
     LocalizationResult result;
-    std::vector<Pose> X = X0_;
+    std::vector<Pose> X = start_;
     VectorXd r(rows_);
     evaluate(X, r, nullptr);
     double cost = r.squaredNorm();
@@ -175,6 +181,17 @@ class Solver {
  private:
   void check() const {
     const std::size_t n = problem_.objects.size();
+    if (!problem_.start.empty() && problem_.start.size() != n) {
+      throw std::invalid_argument("fine localization: " + std::to_string(problem_.start.size()) +
+                                  " start poses for " + std::to_string(n) + " objects");
+    }
+    for (std::size_t i = 0; i < problem_.start.size(); ++i) {
+      if (!is_finite(problem_.start[i])) {
+        throw std::invalid_argument("fine localization: object '" +
+                                    problem_.objects[i].instance_id +
+                                    "' has a non-finite start pose");
+      }
+    }
     for (std::size_t i = 0; i < n; ++i) {
       const LocalizedObject& o = problem_.objects[i];
       if (!o.shape) {
@@ -226,7 +243,9 @@ class Solver {
       const LocalizedObject& p = problem_.objects[static_cast<std::size_t>(c.other)];
       Prepared q;
       q.contact = c;
-      q.points_O = overlap_vertices_O(*o.shape, o.X_WO, c.face, *p.shape, p.X_WO, c.other_face);
+      q.points_O =
+          overlap_vertices_O(*o.shape, start_[static_cast<std::size_t>(c.object)], c.face,
+                             *p.shape, start_[static_cast<std::size_t>(c.other)], c.other_face);
       const Face& face = o.shape->shape().faces[static_cast<std::size_t>(c.face)];
       const Face& partner = p.shape->shape().faces[static_cast<std::size_t>(c.other_face)];
       q.normal_O = face.normal_O;
@@ -573,7 +592,8 @@ class Solver {
   const FineLocalizationParams& params_;
   std::vector<int> slot_;      // object index of each variable
   std::vector<int> index_of_;  // variable index of each object, or -1
-  std::vector<Pose> X0_;
+  std::vector<Pose> X0_;     // the observations the deviations are measured from
+  std::vector<Pose> start_;  // where the solve starts
   std::vector<Prepared> contacts_;
   int rows_ = 0;
   // evaluate()'s work space: each overlap point's gap and its derivative, each contact's mean.

@@ -162,7 +162,9 @@ class Corrector {
 
   /// Solves the set and tests what the solution itself tells: the contact equations and the
   /// correction bounds. `solved_only` is then true if those hold and finish() must follow.
-  Attempt solve(std::vector<ContactPair> contacts, std::vector<ContactRepair> repairs) const {
+  /// `start`: where the solve starts (the solution of a set with fewer contacts), or null.
+  Attempt solve(std::vector<ContactPair> contacts, std::vector<ContactRepair> repairs,
+                const std::vector<Pose>* start = nullptr) const {
     Attempt a;
     a.contacts = std::move(contacts);
     a.repairs = std::move(repairs);
@@ -207,6 +209,9 @@ class Corrector {
           problem.contacts.push_back({static_cast<int>(i), f.face, other, f.other_face});
         }
       }
+    }
+    if (start != nullptr) {
+      problem.start = *start;
     }
     const LocalizationResult result = localize(problem, params_);
     a.cost = result.deviation_cost;
@@ -588,7 +593,8 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
   const Corrector corrector(objects, identification, params, facing);
   // An attempt with the set `to`, its differences from the observed set recorded as repairs.
   const auto attempt = [&](std::vector<ContactPair> to, const std::string& why_added,
-                           const std::string& why_dropped) {
+                           const std::string& why_dropped,
+                           const std::vector<Pose>* start = nullptr) {
     std::vector<ContactRepair> repairs;
     for (const ContactPair& c : observed) {
       if (!has(to, c)) {
@@ -600,7 +606,7 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
         repairs.push_back({c, true, why_added});
       }
     }
-    return corrector.solve(std::move(to), std::move(repairs));
+    return corrector.solve(std::move(to), std::move(repairs), start);
   };
   // Of solved attempts, the first by `rank` that is consistent: the geometry tests, the costly
   // part, run only until one passes.
@@ -739,7 +745,8 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
         }
         std::vector<ContactPair> set = chosen.contacts;
         set.insert(set.end(), group.begin(), group.end());
-        Attempt a = attempt(std::move(set), "", "");
+        // From the set's solution: one contact more moves it little.
+        Attempt a = attempt(std::move(set), "", "", &chosen.X_WO);
         if (a.solved_only && a.cost - chosen.cost <= params.snap_chi2) {
           solved.push_back(std::move(a));
         }

@@ -104,6 +104,10 @@ struct ContactConstraint {
 struct LocalizationProblem {
   std::vector<LocalizedObject> objects;
   std::vector<ContactConstraint> contacts;
+  /// Where the solve starts, one pose per object, e.g. the solution of a problem with one
+  /// contact less; the overlaps are taken there. Empty: at the objects' X_WO. The deviations
+  /// are measured from X_WO either way, and objects that are no variables stay at X_WO.
+  std::vector<Pose> start;
 };
 
 /// How well one contact equation holds.

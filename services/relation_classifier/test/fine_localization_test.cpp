@@ -305,8 +305,46 @@ TEST(FineLocalization, BadProblemsAreNamed) {
   p.contacts.push_back({0, 99, 1, 0});
   EXPECT_THROW(localize(p), std::invalid_argument);
   p.contacts.clear();
+  p.start = {at(0, 0, 0.02)};  // one start pose for two objects
+  EXPECT_THROW(localize(p), std::invalid_argument);
+  p.start.push_back(at(0, 0, 0.06));
+  p.start[1].translation().z() = std::nan("");
+  try {
+    localize(p);
+    FAIL() << "no error for a non-finite start";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'b' has a non-finite start pose"), std::string::npos)
+        << e.what();
+  }
+  p.start.clear();
   p.objects[0].X_WO.translation().x() = std::nan("");
   EXPECT_THROW(localize(p), std::invalid_argument);
+}
+
+// A solve started elsewhere (the solution of a neighbouring problem) ends where one started at
+// the observation does: the start changes the path, not the objective.
+TEST(FineLocalization, TheStartChangesThePathNotTheSolution) {
+  const ShapeLibrary& lib = shapes();
+  LocalizationProblem p;
+  p.objects.push_back({"work-table", lib.find("work_table"), Pose::Identity(), false, -1});
+  p.objects.push_back(
+      {"block-1", lib.find("block"), tilted(at(0.01, 0.02, 0.0203, 0.2), 0.004, -0.003, 0), true,
+       -1});
+  // The block's bottom (its four trapezoids) on the table top.
+  const Polyhedron& block = lib.find("block")->shape();
+  for (std::size_t f = 0; f < block.faces.size(); ++f) {
+    if (block.faces[f].normal_O.z() < -0.99) {
+      p.contacts.push_back({1, static_cast<int>(f), 0, 5});
+    }
+  }
+  const LocalizationResult from_observation = localize(p);
+  p.start = {Pose::Identity(), tilted(at(0.0105, 0.0195, 0.0199, 0.2), -0.002, 0.001, 0.001)};
+  const LocalizationResult from_elsewhere = localize(p);
+  const PoseError e = pose_error(from_observation.X_WO[1], from_elsewhere.X_WO[1]);
+  EXPECT_LT(e.translation_m, 1e-8);
+  EXPECT_LT(e.rotation_rad, 1e-8);
+  EXPECT_NEAR(from_observation.deviation_cost, from_elsewhere.deviation_cost, 1e-6);
+  EXPECT_NEAR(from_elsewhere.X_WO[1].translation().z(), 0.02, 1e-6);
 }
 
 TEST(FineLocalization, AContactWithoutOverlapOnlyAlignsTheNormals) {

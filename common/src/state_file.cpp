@@ -158,7 +158,7 @@ LoadedState StateFile::load() const {
   return out;
 }
 
-void StateFile::save(const nlohmann::json& state, std::string_view blob) const {
+void StateFile::save(const nlohmann::json& state, std::string_view blob, bool durable) const {
   const std::string bytes = format_state(state, blob);
   std::error_code ec;
   if (path_.has_parent_path()) {
@@ -171,7 +171,7 @@ void StateFile::save(const nlohmann::json& state, std::string_view blob) const {
   }
   try {
     write_all(fd, bytes, tmp);
-    if (::fsync(fd) != 0) {
+    if (durable && ::fsync(fd) != 0) {
       throw std::runtime_error("cannot sync " + tmp + ": " + std::strerror(errno));
     }
   } catch (...) {

@@ -44,7 +44,7 @@ TEST_F(StateFileTest, RoundTripsJsonAndBlob) {
   EXPECT_EQ(loaded.data->state["segment"], 3);
   EXPECT_EQ(loaded.data->blob, blob);
   EXPECT_FALSE(fs::exists(file.path().string() + ".tmp"));
-  file.save({{"segment", 4}});
+  file.save({{"segment", 4}}, "", /*durable=*/true);
   EXPECT_EQ(file.load().data->state["segment"], 4);
   EXPECT_TRUE(file.load().data->blob.empty());
 }

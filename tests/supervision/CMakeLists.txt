@@ -17,3 +17,20 @@ if(TARGET apo-relation-classifier)
     LABELS "launch;dds")
   add_dependencies(watchdog_test apo apo-launch apo-relation-classifier)
 endif()
+
+# The kill matrix (issue 10): apo demo with each process killed at three moments of each task and
+# restarted by the launcher. CI runs a seeded sample of 4 runs (seed 8: the recognizer during
+# task 3, the simulator while the person moves, ...); tests/supervision/kill_matrix runs all 54.
+if(TARGET apo-relation-classifier AND TARGET apo-planner AND TARGET apo-executor
+   AND TARGET apo-segmenter AND TARGET apo-sensor-sim AND TARGET apo-recognizer-pcl)
+  add_executable(kill_matrix kill_matrix.cpp)
+  target_link_libraries(kill_matrix PRIVATE apo_test_support nlohmann_json::nlohmann_json
+                        apo_warnings)
+  set_target_properties(kill_matrix PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  add_dependencies(kill_matrix apo apo-relation-classifier apo-planner apo-executor apo-segmenter
+                   apo-sensor-sim apo-recognizer-pcl)
+  add_test(NAME kill_matrix_sample COMMAND kill_matrix --sample 4 --seed 8)
+  set_tests_properties(kill_matrix_sample PROPERTIES
+    LABELS "launch;dds;e2e" RUN_SERIAL TRUE TIMEOUT 600
+    ENVIRONMENT "APO_BIN_DIR=${CMAKE_BINARY_DIR}/bin;APO_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

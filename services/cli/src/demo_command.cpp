@@ -39,7 +39,8 @@ using Clock = std::chrono::steady_clock;
 
 constexpr const char* kUsage =
     "usage: apo demo [SCENARIO] [--recognizer pcl|ppf] [--summary FILE] [--timeout S]\n"
-    "                [--time-scale X] [--launch FILE] [--keep] [--verbose]\n"
+    "                [--time-scale X] [--launch FILE] [--restart POLICY] [--keep]\n"
+    "                [--verbose]\n"
     "                [--domain N] [--profile FILE]\n"
     "Runs a demonstration scenario (default: paper, the castle onto the table, the block onto\n"
     "the castle, the stick into the block's hole) through the whole pipeline: apo-sensor-sim and\n"
@@ -53,6 +54,9 @@ constexpr const char* kUsage =
     "  --timeout S      give up after S seconds (default: the scenario's length + 60 s)\n"
     "  --time-scale X   play the scenario X times faster than real time (default 1)\n"
     "  --launch FILE    the launch file (default deploy/launch/pipeline.json)\n"
+    "  --restart P      never (default: a stage that ends fails the demo), on-failure or\n"
+    "                   always: the launcher restarts a stage that ends, and it recovers its\n"
+    "                   state (kill one with kill -9 and watch)\n"
     "  --keep           keep the run directory (configs, ground truth, log) after a success\n"
     "  --verbose        copy the processes' output to stderr as it comes\n";
 
@@ -63,6 +67,9 @@ constexpr int kExitInterrupted = 130;
 constexpr auto kPollPeriod = std::chrono::milliseconds(20);
 constexpr auto kStopTimeout = std::chrono::seconds(20);
 constexpr std::size_t kOutputLinesOnFailure = 15;
+constexpr auto kSettleAfterRestart = std::chrono::seconds(3);
+constexpr auto kSettleTimeout = std::chrono::seconds(30);
+constexpr auto kEndGrace = std::chrono::seconds(1);
 
 std::string seconds(double s) {
   char text[32];
@@ -121,6 +128,7 @@ class DemoRun {
         case PipelineEvent::Kind::kStarted:
           break;
         case PipelineEvent::Kind::kReady:
+          last_ready_ = Clock::now();
           if (e.service == setup_.simulator_service && !tracker_.has_truth()) {
             read_truth();
           }
@@ -131,6 +139,11 @@ class DemoRun {
           }
           break;
         case PipelineEvent::Kind::kEnded:
+          if (e.line.find(", restarting in ") != std::string::npos) {
+            std::cout << "  " << e.line << '\n' << std::flush;
+            restarts_.push_back({{"service", e.service}, {"at_s", elapsed_s()}, {"line", e.line}});
+            break;
+          }
           fail("stage " + e.service + " ended during the demo: " + e.line, e.service);
           break;
         case PipelineEvent::Kind::kGone:
@@ -199,6 +212,14 @@ class DemoRun {
     return out;
   }
 
+  const nlohmann::json& restarts() const { return restarts_; }
+  // After a restart: every stage up again, and for long enough to have caught up from history
+  // (so a sample it published again would have been counted).
+  bool settled_after_restarts() const {
+    return restarts_.empty() ||
+           (pipeline_.all_ready() && Clock::now() - last_ready_ > kSettleAfterRestart);
+  }
+
   double elapsed_s() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
   std::optional<double> startup_s() const { return startup_s_; }
 
@@ -238,7 +259,18 @@ class DemoRun {
   std::optional<double> startup_s_;
   std::optional<std::string> error_;
   std::map<std::string, msg::ServiceStatus> status_;
+  nlohmann::json restarts_ = nlohmann::json::array();
+  Clock::time_point last_ready_ = Clock::now();
 };
+
+// Samples received per segment on a topic (a restarted stage must not publish one again).
+nlohmann::json per_segment(const std::map<std::uint64_t, int>& counts) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [segment, n] : counts) {
+    j[std::to_string(segment)] = n;
+  }
+  return j;
+}
 
 struct Options {
   DemoSetupOptions setup;
@@ -251,9 +283,10 @@ struct Options {
 };
 
 Options parse_options(int argc, char** argv) {
-  const Args args(argc, argv,
-                  {"--recognizer", "--summary", "--timeout", "--time-scale", "--launch"},
-                  {"--keep", "--verbose"});
+  const Args args(
+      argc, argv,
+      {"--recognizer", "--summary", "--timeout", "--time-scale", "--launch", "--restart"},
+      {"--keep", "--verbose"});
   Options o;
   o.dds = args.dds();
   if (args.positional().size() > 1) {
@@ -284,6 +317,17 @@ Options parse_options(int argc, char** argv) {
   }
   if (const auto file = args.value("--launch")) {
     o.setup.launch_file = *file;
+  }
+  if (const auto policy = args.value("--restart")) {
+    if (*policy == "never") {
+      o.setup.restart = launch::RestartPolicy::kNever;
+    } else if (*policy == "on-failure") {
+      o.setup.restart = launch::RestartPolicy::kOnFailure;
+    } else if (*policy == "always") {
+      o.setup.restart = launch::RestartPolicy::kAlways;
+    } else {
+      throw UsageError("--restart: expected never, on-failure or always, got '" + *policy + "'");
+    }
   }
   o.keep = args.has("--keep");
   o.verbose = args.has("--verbose");
@@ -347,6 +391,8 @@ int demo_command(int argc, char** argv) {
   int exit_code = kExitFailed;
   bool interrupted = false;
   nlohmann::json summary;
+  std::map<std::uint64_t, int> plans_received;
+  std::map<std::uint64_t, int> results_received;
   {
     // The supervisor is forked while this process has no threads yet.
     std::unique_ptr<PipelineProcesses> pipeline;
@@ -374,8 +420,12 @@ int demo_command(int argc, char** argv) {
         tracker.on_transition(m);
         run.print_finished();  // a failed transition ends its task
       });
-      loop.on(plans, [&](msg::TaskPlan& m) { tracker.on_plan(m); });
+      loop.on(plans, [&](msg::TaskPlan& m) {
+        ++plans_received[m.segment_id()];
+        tracker.on_plan(m);
+      });
       loop.on(results, [&](msg::ExecutionResult& m) {
+        ++results_received[m.segment_id()];
         tracker.on_result(m, dds::now_ns());
         run.print_finished();
       });
@@ -388,6 +438,18 @@ int demo_command(int argc, char** argv) {
       const bool finished = loop.run_until([&] { return tracker.all_done() || run.failed(); },
                                            std::chrono::duration_cast<std::chrono::nanoseconds>(
                                                std::chrono::duration<double>(timeout_s)));
+      if (finished && !run.failed() && !loop.stopped() &&
+          options.setup.restart != launch::RestartPolicy::kNever) {
+        // A stage killed just before the last result is restarted after it: wait a moment for
+        // such an end, then for the restarted stages to catch up.
+        const auto done_at = Clock::now();
+        loop.run_until(
+            [&] {
+              return (Clock::now() - done_at > kEndGrace && run.settled_after_restarts()) ||
+                     run.failed();
+            },
+            kSettleTimeout);
+      }
       interrupted = loop.stopped();
       run.poll();
       run.print_finished();
@@ -415,26 +477,34 @@ int demo_command(int argc, char** argv) {
     }
 
     const bool ok = !run.failed() && tracker.all_ok();
-    summary = {{"format", "apo-demo-summary/1"},
-               {"scenario", setup.scenario.name},
-               {"scenario_file", setup.scenario_file.string()},
-               {"recognizer", options.setup.recognizer},
-               {"domain_id", options.setup.domain_id},
-               {"time_scale", options.setup.time_scale},
-               {"ok", ok},
-               {"error", run.error() ? nlohmann::json(*run.error()) : nlohmann::json()},
-               {"interrupted", interrupted},
-               {"tasks_expected", setup.scenario.tasks.size()},
-               {"tasks_done", tracker.done_count()},
-               {"tasks_ok", tracker.ok_count()},
-               {"extra_segments", tracker.extra_segments()},
-               {"task_models", tracker.task_models()},
-               {"tasks", tracker.tasks_json()},
-               {"stages", run.stages_json()},
-               {"supervisor_exit_status", supervisor_status},
-               {"startup_s", run.startup_s() ? nlohmann::json(*run.startup_s()) : nullptr},
-               {"wall_time_s", run.elapsed_s()},
-               {"run_directory", setup.run_directory.string()}};
+    summary = {
+        {"format", "apo-demo-summary/1"},
+        {"scenario", setup.scenario.name},
+        {"scenario_file", setup.scenario_file.string()},
+        {"recognizer", options.setup.recognizer},
+        {"domain_id", options.setup.domain_id},
+        {"time_scale", options.setup.time_scale},
+        {"ok", ok},
+        {"error", run.error() ? nlohmann::json(*run.error()) : nlohmann::json()},
+        {"interrupted", interrupted},
+        {"tasks_expected", setup.scenario.tasks.size()},
+        {"tasks_done", tracker.done_count()},
+        {"tasks_ok", tracker.ok_count()},
+        {"extra_segments", tracker.extra_segments()},
+        {"task_models", tracker.task_models()},
+        {"tasks", tracker.tasks_json()},
+        {"stages", run.stages_json()},
+        {"restart", options.setup.restart == launch::RestartPolicy::kNever       ? "never"
+                    : options.setup.restart == launch::RestartPolicy::kOnFailure ? "on-failure"
+                                                                                 : "always"},
+        {"restarts", run.restarts()},
+        {"samples_per_segment",
+         {{"task_plan", per_segment(plans_received)},
+          {"execution_result", per_segment(results_received)}}},
+        {"supervisor_exit_status", supervisor_status},
+        {"startup_s", run.startup_s() ? nlohmann::json(*run.startup_s()) : nullptr},
+        {"wall_time_s", run.elapsed_s()},
+        {"run_directory", setup.run_directory.string()}};
     exit_code = ok ? kExitOk : interrupted ? kExitInterrupted : kExitFailed;
   }
 

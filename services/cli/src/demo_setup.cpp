@@ -74,10 +74,11 @@ std::string file_name(const std::string& service) {
 
 // Points one service at the scenario: its config copied into the run directory with the
 // scenario's workcell and models (and, for the simulator, the scenario, the time scale and the
-// ground truth file); no restarts.
+// ground truth file); restarted as --restart says, with its state in the run directory.
 void adapt_service(launch::ServiceSpec& spec, const DemoSetupOptions& options, DemoSetup& setup,
                    const fs::path& workcell, const fs::path& models) {
-  spec.restart = launch::RestartPolicy::kNever;
+  spec.restart = options.restart;
+  spec.environment.emplace_back("STATE_DIRECTORY", (setup.run_directory / "state").string());
   const bool simulator = fs::path(spec.command.at(0)).filename() == "apo-sensor-sim";
   // The index of the config file's argument, 0 if there is none.
   std::size_t config_at = 0;
@@ -198,6 +199,7 @@ DemoSetup prepare_demo(const DemoSetupOptions& options) {
   setup.run_directory = make_run_directory();
   setup.truth_file = setup.run_directory / "ground_truth.json";
   setup.log_file = setup.run_directory / "pipeline.log";
+  fs::create_directories(setup.run_directory / "state");
   const fs::path workcell = fs::absolute(setup.scenario.workcell_file).lexically_normal();
   const fs::path models = fs::absolute(setup.scenario.model_directory).lexically_normal();
 

@@ -26,6 +26,8 @@ struct DemoSetupOptions {
   std::string profile_file;  ///< empty: the launch file's default (the loopback profile)
   double time_scale = 1.0;
   std::filesystem::path launch_file;  ///< empty: launch/pipeline.json of deploy_directory()
+  /// The stages' restart policy (`--restart`); never by default, so that a crash fails the demo.
+  launch::RestartPolicy restart = launch::RestartPolicy::kNever;
 };
 
 struct DemoSetup {

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -58,6 +59,7 @@ ExecutorNode::ExecutorNode(dds::ServiceContext& ctx, ExecutorConfig config)
       plans_(ctx.participant(), dds::kTaskPlan),
       transitions_(ctx.participant(), dds::kRelationTransition),
       worlds_(ctx.participant(), dds::kWorldModel) {
+  report_ledger();
   ctx.loop().on(plans_, [this](msg::TaskPlan& s) { on_plan(s); });
   ctx.loop().on(transitions_, [this](msg::RelationTransition& s) { on_transition(s); });
   ctx.loop().on(worlds_, [this](msg::WorldModel& s) { on_world_model(s); });
@@ -121,7 +123,36 @@ void ExecutorNode::execute_ready() {
   }
 }
 
+void ExecutorNode::report_ledger() {
+  if (!ledger_.load_error().empty()) {
+    warn(ledger_.load_error() + "; starting fresh");
+    health_.record_error(ledger_.load_error());
+  } else if (ledger_.ledger().size() > 0) {
+    std::cerr << "[info] executor: " << ledger_.ledger().size() << " segments executed before the "
+              << "restart (" << ledger_.file()->path().string() << "); they are not executed or "
+              << "published again unless their inputs change\n";
+  }
+}
+
+std::uint64_t ExecutorNode::input_fingerprint(std::uint64_t segment) const {
+  const auto seen = [segment](const std::map<std::uint64_t, std::string>& m) {
+    const auto it = m.find(segment);
+    return it != m.end() ? std::string_view(it->second) : std::string_view();
+  };
+  std::uint64_t h = fnv1a64(seen(transitions_seen_), fnv1a64(seen(plans_seen_)));
+  for (auto w = worlds_seen_.lower_bound({segment, std::numeric_limits<int>::min()});
+       w != worlds_seen_.end() && w->first.first == segment; ++w) {
+    h = fnv1a64(w->second, h ^ static_cast<std::uint64_t>(w->first.second));
+  }
+  return h;
+}
+
 void ExecutorNode::execute(const ExecutionJoin::Job& job) {
+  const std::uint64_t input = input_fingerprint(job.segment_id);
+  if (ledger_.done_from(job.segment_id, input)) {
+    return;  // executed and published before a restart, from the same inputs
+  }
+  std::cerr << "[info] executor: segment " << job.segment_id << ": executing\n";
   const ExecutionReport report = executor_.execute(job.plan, job.pre, job.observation);
   const std::string segment = "segment " + std::to_string(job.segment_id);
   if (!report.verified()) {
@@ -135,13 +166,20 @@ void ExecutorNode::execute(const ExecutionJoin::Job& job) {
     return;
   }
   std::string published = content(m);
-  if (published_[job.segment_id] == published) {
+  if (published_[job.segment_id] == published ||
+      ledger_.published(job.segment_id, fnv1a64(published))) {
     return;  // the same inputs in other samples give the same result: publish it once
   }
   const std::uint64_t stamp = plan_stamps_[job.segment_id];
   m.header().stamp_ns(stamp != 0 ? stamp : dds::now_ns());
   m.header().sequence_number(++sequence_number_);
   writer_.write(m);
+  try {
+    ledger_.record(job.segment_id, input, fnv1a64(published));
+  } catch (const std::exception& e) {
+    warn(e.what());
+    health_.record_error(e.what());
+  }
   published_[job.segment_id] = std::move(published);
 }
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <utility>
 
+#include "apo/common/publication_ledger.hpp"
 #include "apo/dds/reader.hpp"
 #include "apo/dds/service.hpp"
 #include "apo/dds/writer.hpp"
@@ -31,6 +32,9 @@ class ExecutorNode : public dds::Node {
   void on_world_model(const msg::WorldModel& sample);
   void execute_ready();
   void execute(const ExecutionJoin::Job& job);
+  void report_ledger();
+  // Of the samples the segment's run is made from (plan, transition, pre and post world).
+  std::uint64_t input_fingerprint(std::uint64_t segment) const;
 
   dds::Health& health_;
   ExecutorConfig config_;
@@ -43,6 +47,8 @@ class ExecutorNode : public dds::Node {
   // Content of the last result published per segment (header left out).
   std::map<std::uint64_t, std::string> published_;
   std::map<std::uint64_t, std::uint64_t> plan_stamps_;
+  // What was executed and published, kept across restarts ($STATE_DIRECTORY/executor.state).
+  PersistentLedger ledger_{state_directory(), "executor"};
   dds::Writer<msg::ExecutionResult> writer_;
   dds::Reader<msg::TaskPlan> plans_;
   dds::Reader<msg::RelationTransition> transitions_;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -53,6 +54,7 @@ PlannerNode::PlannerNode(dds::ServiceContext& ctx, PlannerConfig config)
       writer_(ctx.participant(), dds::kTaskPlan),
       transitions_(ctx.participant(), dds::kRelationTransition),
       worlds_(ctx.participant(), dds::kWorldModel) {
+  report_ledger();
   ctx.loop().on(transitions_, [this](msg::RelationTransition& s) { on_transition(s); });
   ctx.loop().on(worlds_, [this](msg::WorldModel& s) { on_world_model(s); });
   ctx.loop().every(kPollPeriod, [this] { plan_ready(); });
@@ -103,7 +105,31 @@ void PlannerNode::plan_ready() {
   }
 }
 
+void PlannerNode::report_ledger() {
+  if (!ledger_.load_error().empty()) {
+    warn(ledger_.load_error() + "; starting fresh");
+    health_.record_error(ledger_.load_error());
+  } else if (ledger_.ledger().size() > 0) {
+    std::cerr << "[info] planner: " << ledger_.ledger().size() << " segments planned before the "
+              << "restart (" << ledger_.file()->path().string() << "); they are not planned or "
+              << "published again unless their inputs change\n";
+  }
+}
+
+std::uint64_t PlannerNode::input_fingerprint(std::uint64_t segment) const {
+  std::uint64_t h = fnv1a64(transitions_seen_.count(segment) ? transitions_seen_.at(segment) : "");
+  for (auto w = worlds_seen_.lower_bound({segment, std::numeric_limits<int>::min()});
+       w != worlds_seen_.end() && w->first.first == segment; ++w) {
+    h = fnv1a64(w->second, h ^ static_cast<std::uint64_t>(w->first.second));
+  }
+  return h;
+}
+
 void PlannerNode::plan(const InputJoin::Job& job) {
+  const std::uint64_t input = input_fingerprint(job.segment_id);
+  if (ledger_.done_from(job.segment_id, input)) {
+    return;  // planned and published before a restart, from the same inputs
+  }
   const TaskPlan plan =
       plan_task(*job.transition, *job.pre, *job.post, models_, workcell_, config_.planner);
   const std::string segment = "segment " + std::to_string(job.segment_id);
@@ -122,13 +148,20 @@ void PlannerNode::plan(const InputJoin::Job& job) {
     return;
   }
   std::string published = content(m);
-  if (published_[job.segment_id] == published) {
+  if (published_[job.segment_id] == published ||
+      ledger_.published(job.segment_id, fnv1a64(published))) {
     return;  // same inputs in other samples give the same plan: publish it once
   }
   const std::uint64_t stamp = transition_stamps_[job.segment_id];
   m.header().stamp_ns(stamp != 0 ? stamp : dds::now_ns());
   m.header().sequence_number(++sequence_number_);
   writer_.write(m);
+  try {
+    ledger_.record(job.segment_id, input, fnv1a64(published));
+  } catch (const std::exception& e) {
+    warn(e.what());
+    health_.record_error(e.what());
+  }
   published_[job.segment_id] = std::move(published);
 }
 

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "apo/common/model_library.hpp"
+#include "apo/common/publication_ledger.hpp"
 #include "apo/common/workcell.hpp"
 #include "apo/dds/reader.hpp"
 #include "apo/dds/service.hpp"
@@ -31,6 +32,9 @@ class PlannerNode : public dds::Node {
   void on_world_model(const msg::WorldModel& sample);
   void plan_ready();
   void plan(const InputJoin::Job& job);
+  void report_ledger();
+  // Of the samples the segment's plan is made from (transition, pre and post world).
+  std::uint64_t input_fingerprint(std::uint64_t segment) const;
 
   dds::Health& health_;
   PlannerConfig config_;
@@ -42,6 +46,8 @@ class PlannerNode : public dds::Node {
   std::map<std::pair<std::uint64_t, int>, std::string> worlds_seen_;
   // Content of the last plan published per segment (header left out).
   std::map<std::uint64_t, std::string> published_;
+  // What was planned and published, kept across restarts ($STATE_DIRECTORY/planner.state).
+  PersistentLedger ledger_{state_directory(), "planner"};
   std::map<std::uint64_t, std::uint64_t> transition_stamps_;
   dds::Writer<msg::TaskPlan> writer_;
   dds::Reader<msg::RelationTransition> transitions_;

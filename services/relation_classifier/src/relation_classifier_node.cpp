@@ -7,6 +7,7 @@
 
 #include "apo/dds/conversions.hpp"
 #include "apo/dds/topics.hpp"
+#include "apo/msg/json.hpp"
 #include "apo/msg/validate.hpp"
 #include "apo/relation_classifier/identification.hpp"
 #include "apo/relation_classifier/msg_conversions.hpp"
@@ -36,6 +37,14 @@ RelationClassifierNode::RelationClassifierNode(dds::ServiceContext& ctx,
       sequence_(shapes_, workcell_, params_.identification, params_.correction),
       writer_(ctx.participant(), dds::kRelationTransition),
       reader_(ctx.participant(), dds::kWorldModel) {
+  if (!ledger_.load_error().empty()) {
+    std::cerr << "[warn] " << ledger_.load_error() << "; starting fresh\n";
+    health_.record_error(ledger_.load_error());
+  } else if (ledger_.ledger().size() > 0) {
+    std::cerr << "[info] " << ledger_.ledger().size() << " transitions published before the "
+              << "restart (" << ledger_.file()->path().string()
+              << "); they are not published again unless they change\n";
+  }
   ctx.loop().on(reader_, [this](msg::WorldModel& sample) { on_world_model(sample); });
 }
 
@@ -69,12 +78,20 @@ void RelationClassifierNode::publish(const CorrectedSequence::Output& output) {
   }
   try {
     msg::RelationTransition m = to_msg(t, output.segment_id);
+    // The content without the header (stamps and sequence numbers differ between duplicates).
+    msg::RelationTransition bare = m;
+    bare.header(msg::Header());
+    const std::uint64_t content = fnv1a64(msg::to_json(bare).dump());
+    if (ledger_.published(output.segment_id, content)) {
+      return;  // published before a restart, with this content
+    }
     m.header().stamp_ns(output.stamp_ns != 0 ? output.stamp_ns : dds::now_ns());
     m.header().sequence_number(++sequence_number_);
     if (const msg::Validation v = msg::validate(m); !v.ok()) {
       throw std::runtime_error("produced an invalid transition: " + v.error);
     }
     writer_.write(m);
+    ledger_.record(output.segment_id, 0, content);
   } catch (const std::exception& e) {
     const std::string error = "no transition for " + segment + ": " + e.what();
     std::cerr << "[warn] " << error << '\n';

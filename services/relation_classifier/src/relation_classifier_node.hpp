@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "apo/common/publication_ledger.hpp"
 #include "apo/common/workcell.hpp"
 #include "apo/dds/reader.hpp"
 #include "apo/dds/service.hpp"
@@ -36,6 +37,10 @@ class RelationClassifierNode : public dds::Node {
   dds::Writer<msg::RelationTransition> writer_;
   dds::Reader<msg::WorldModel> reader_;
   std::uint64_t sequence_number_ = 0;
+  // What was published, kept across restarts ($STATE_DIRECTORY/relation-classifier.state): a
+  // restarted classifier recomputes every segment from the world models' history (the
+  // correction needs the tasks before) and publishes only transitions whose content is new.
+  PersistentLedger ledger_{state_directory(), "relation-classifier"};
 };
 
 }  // namespace apo::relation_classifier

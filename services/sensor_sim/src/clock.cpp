@@ -1,7 +1,6 @@
 #include "apo/sensor_sim/clock.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <stdexcept>
 
 namespace apo::sensor_sim {
@@ -9,14 +8,6 @@ namespace apo::sensor_sim {
 bool ScenarioClock::same_play(const ScenarioClock& o) const {
   return scenario == o.scenario && frame_rate_hz == o.frame_rate_hz && time_scale == o.time_scale &&
          seed == o.seed;
-}
-
-std::uint64_t ScenarioClock::frame_due(std::uint64_t now_ns) const {
-  if (now_ns <= start_ns) {
-    return 0;
-  }
-  const double wall_s = static_cast<double>(now_ns - start_ns) * 1e-9;
-  return static_cast<std::uint64_t>(std::floor(wall_s * time_scale * frame_rate_hz)) + 1;
 }
 
 double ScenarioClock::capture_time_s(std::uint64_t stamp_ns, double latest_s) const {
@@ -30,7 +21,8 @@ double ScenarioClock::capture_time_s(std::uint64_t stamp_ns, double latest_s) co
 nlohmann::json clock_to_json(const ScenarioClock& c) {
   return {
       {"format", "apo-sensor-sim/1"}, {"scenario", c.scenario}, {"frame_rate_hz", c.frame_rate_hz},
-      {"time_scale", c.time_scale},   {"seed", c.seed},         {"start_ns", c.start_ns}};
+      {"time_scale", c.time_scale},   {"seed", c.seed},         {"start_ns", c.start_ns},
+      {"next_frame", c.next_frame}};
 }
 
 ScenarioClock clock_from_json(const nlohmann::json& j) {
@@ -49,11 +41,13 @@ ScenarioClock clock_from_json(const nlohmann::json& j) {
   need("time_scale", j.contains("time_scale") && j["time_scale"].is_number());
   need("seed", j.contains("seed") && j["seed"].is_number_unsigned());
   need("start_ns", j.contains("start_ns") && j["start_ns"].is_number_unsigned());
+  need("next_frame", j.contains("next_frame") && j["next_frame"].is_number_unsigned());
   c.scenario = j["scenario"];
   c.frame_rate_hz = j["frame_rate_hz"];
   c.time_scale = j["time_scale"];
   c.seed = j["seed"];
   c.start_ns = j["start_ns"];
+  c.next_frame = j["next_frame"];
   if (!(c.frame_rate_hz > 0.0) || !(c.time_scale > 0.0)) {
     throw std::invalid_argument("sensor-sim state: frame_rate_hz and time_scale must be positive");
   }

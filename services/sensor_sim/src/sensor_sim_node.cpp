@@ -12,6 +12,9 @@
 namespace apo::sensor_sim {
 namespace {
 
+// How often the clock is saved: a restart repeats at most this many frames.
+constexpr std::uint64_t kSaveEveryFrames = 10;
+
 SensorSimParams params_from_context(const dds::ServiceContext& ctx,
                                     const std::optional<std::filesystem::path>& ground_truth) {
   const std::filesystem::path base = ctx.config_directory();
@@ -61,12 +64,25 @@ SensorSimNode::SensorSimNode(dds::ServiceContext& ctx, SensorSimParams params)
                 [this](msg::CaptureRequest& request) { on_capture_request(request); });
 }
 
+void SensorSimNode::save_clock() {
+  if (!state_file_) {
+    return;
+  }
+  try {
+    state_file_->save(clock_to_json(clock()));
+  } catch (const std::exception& e) {
+    std::cerr << "[warn] sensor-sim: " << e.what() << '\n';
+    health_.record_error(e.what());
+  }
+}
+
 ScenarioClock SensorSimNode::clock() const {
   return {.scenario = simulator_.scenario().name,
           .frame_rate_hz = params_.frame_rate_hz,
           .time_scale = params_.time_scale,
           .seed = params_.seed,
-          .start_ns = start_ns_};
+          .start_ns = start_ns_,
+          .next_frame = next_frame_};
 }
 
 void SensorSimNode::restore_clock() {
@@ -82,10 +98,12 @@ void SensorSimNode::restore_clock() {
         return;
       }
       start_ns_ = saved.start_ns;
-      next_frame_ = saved.frame_due(dds::now_ns());
+      next_frame_ = saved.next_frame;
+      resume_ = next_frame_ > 0;
       std::cerr << "[info] sensor-sim: clock restored from " << state_file_->path().string()
                 << ": the scenario goes on at frame " << next_frame_
-                << " (t = " << simulator_.frame_time_s(next_frame_) << " s)\n";
+                << " (t = " << simulator_.frame_time_s(next_frame_)
+                << " s) once a reader of its frames has matched\n";
       return;
     } catch (const std::exception& e) {
       error = "state file " + state_file_->path().string() + " ignored: " + e.what();
@@ -103,20 +121,19 @@ double SensorSimNode::now_s() const {
 
 void SensorSimNode::on_tick() {
   // The scenario's clock starts with the first subscriber, so nobody misses its beginning (until
-  // then, captures are stamped from the node's start).
-  if (next_frame_ == 0) {
+  // then, captures are stamped from the node's start); after a restart it goes on once one has
+  // matched again.
+  if (next_frame_ == 0 || resume_) {
     if (image_writer_.matched_readers() == 0) {
       return;
     }
-    start_ns_ = dds::now_ns();
-    if (state_file_) {
-      try {
-        state_file_->save(clock_to_json(clock()));
-      } catch (const std::exception& e) {
-        std::cerr << "[warn] sensor-sim: " << e.what() << '\n';
-        health_.record_error(e.what());
-      }
+    if (next_frame_ == 0) {
+      start_ns_ = dds::now_ns();
     }
+    resume_ = false;
+  }
+  if (next_frame_ % kSaveEveryFrames == 0) {
+    save_clock();
   }
   const std::uint64_t k = next_frame_;
   simulator_.render_frame(k, frame_.data().data(), frame_.step());

@@ -39,6 +39,7 @@ class SensorSimNode : public dds::Node {
   // the scenario has started, and a restart goes on with it.
   ScenarioClock clock() const;
   void restore_clock();
+  void save_clock();
 
   dds::Health& health_;
   SensorSimParams params_;
@@ -52,6 +53,8 @@ class SensorSimNode : public dds::Node {
   std::uint64_t start_ns_ = 0;
   std::uint64_t range_sequence_ = 0;
   std::optional<StateFile> state_file_;
+  // Restored: wait for a reader of the frames before going on.
+  bool resume_ = false;
 };
 
 }  // namespace apo::sensor_sim

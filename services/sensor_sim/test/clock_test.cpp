@@ -12,15 +12,8 @@ ScenarioClock paper() {
           .frame_rate_hz = 30.0,
           .time_scale = 2.0,
           .seed = 1,
-          .start_ns = 1'000'000'000'000ULL};
-}
-
-TEST(ScenarioClockTest, FrameDueFollowsWallTimeAndTheTimeScale) {
-  const ScenarioClock c = paper();
-  EXPECT_EQ(c.frame_due(c.start_ns - 5), 0U);
-  EXPECT_EQ(c.frame_due(c.start_ns), 0U);
-  EXPECT_EQ(c.frame_due(c.start_ns + 1), 1U);               // frame 0 is due
-  EXPECT_EQ(c.frame_due(c.start_ns + 1'000'000'000), 61U);  // 1 s at 2x: 60 frames done
+          .start_ns = 1'000'000'000'000ULL,
+          .next_frame = 42};
 }
 
 TEST(ScenarioClockTest, CapturesShowTheTimeOfTheirRequest) {
@@ -34,6 +27,7 @@ TEST(ScenarioClockTest, JsonRoundTripAndSamePlay) {
   const ScenarioClock c = paper();
   const ScenarioClock back = clock_from_json(clock_to_json(c));
   EXPECT_EQ(back.start_ns, c.start_ns);
+  EXPECT_EQ(back.next_frame, 42U);
   EXPECT_TRUE(back.same_play(c));
   ScenarioClock other = c;
   other.scenario = "corner";

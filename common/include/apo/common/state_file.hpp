@@ -6,8 +6,11 @@
 ///
 ///     APOSTATE 1 <json bytes> <blob bytes> <checksum, 16 hex digits>\n<json><blob>
 ///
-/// It is written atomically (a temporary file beside it, fsync, rename), so a kill at any moment
-/// leaves either the old state or the new one. A file that is truncated, corrupt or of another
+/// It is written atomically (a temporary file beside it, then rename), so a kill at any moment
+/// leaves either the old state or the new one. By default the data is not fsync'ed: a killed
+/// process leaves what it wrote with the kernel, and leaving fsync out keeps the window between
+/// publishing a sample and recording it to microseconds; after a power cut a torn file is
+/// detected by its checksum and ignored. A file that is truncated, corrupt or of another
 /// format is reported by load() and must be ignored (the service starts fresh).
 
 #include <cstdint>
@@ -51,9 +54,10 @@ class StateFile {
   /// LoadedState::error.
   LoadedState load() const;
 
-  /// Replaces the file atomically; creates its directory if needed.
+  /// Replaces the file atomically; creates its directory if needed. `durable`: fsync the data
+  /// before the rename.
   /// @throws std::runtime_error naming the file if it cannot be written.
-  void save(const nlohmann::json& state, std::string_view blob = {}) const;
+  void save(const nlohmann::json& state, std::string_view blob = {}, bool durable = false) const;
 
   /// Removes the file (no error if it does not exist).
   void remove() const;

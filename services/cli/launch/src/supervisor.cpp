@@ -369,6 +369,15 @@ class Supervisor {
       environment[name] = value;
     }
     environment["NOTIFY_SOCKET"] = service.notify->path();
+    if (const auto it = environment.find("STATE_DIRECTORY");
+        it == environment.end() || it->second.empty()) {
+      // As systemd's StateDirectory=: where a service keeps what it needs after a restart. One
+      // directory for the launcher's run (services name their files after themselves), removed
+      // with it.
+      const std::string state = runtime_dir_.path() + "/state";
+      ::mkdir(state.c_str(), 0700);
+      environment["STATE_DIRECTORY"] = state;
+    }
     if (service.spec->watchdog_s > 0.0) {
       environment["WATCHDOG_USEC"] =
           std::to_string(std::llround(service.spec->watchdog_s * 1'000'000.0));

@@ -84,7 +84,7 @@ TEST_F(LaunchTest, PrefixesEachLineWithTheServiceName) {
 
 TEST_F(LaunchTest, RelaysStatusAndPassesEnvironment) {
   Json service = helper("env", {"--print-env", "APO_TEST_VALUE", "--print-env", "NOTIFY_SOCKET",
-                                "--status", "warming up"});
+                                "--print-env", "STATE_DIRECTORY", "--status", "warming up"});
   service["environment"] = {{"APO_TEST_VALUE", "${APO_TEST_BASE}-service"}};
   const auto file =
       write_launch_file(Json::array({service}), {{"environment", {{"APO_TEST_BASE", "file"}}}});
@@ -94,6 +94,10 @@ TEST_F(LaunchTest, RelaysStatusAndPassesEnvironment) {
   EXPECT_TRUE(launcher.wait_for("[env] APO_TEST_VALUE=file-service")) << launcher.output();
   const auto socket = launcher.wait_for("[env] NOTIFY_SOCKET=/");
   EXPECT_TRUE(socket) << launcher.output();
+  // As systemd's StateDirectory=: a directory of the launcher's run, kept across restarts.
+  const auto state = launcher.wait_for("[env] STATE_DIRECTORY=/");
+  ASSERT_TRUE(state) << launcher.output();
+  EXPECT_NE(state->find("/state"), std::string::npos) << *state;
   launcher.send_signal(SIGTERM);
   EXPECT_EQ(launcher.wait_exit(), 0) << launcher.output();
 }

@@ -30,7 +30,7 @@ if(BUILD_TESTING)
       test/state_file_test.cpp
       test/workcell_test.cpp
       test/world_model_test.cpp
-    LIBS apo::common GTest::gmock
+    LIBS apo::common apo_test_support GTest::gmock
     LABELS common)
   # Fallback for running the binary by hand; ctest sets APO_SOURCE_DIR.
   target_compile_definitions(common_test PRIVATE APO_COMMON_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

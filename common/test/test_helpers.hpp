@@ -11,7 +11,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "temp_dir.hpp"
+
 namespace apo::test {
+
+using apo::testing::TempDir;
 
 // The repository root: $APO_SOURCE_DIR under ctest, else the path baked in at build time.
 inline std::filesystem::path source_dir() {
@@ -32,37 +36,6 @@ inline nlohmann::json model_json(const std::string& name) {
   std::ifstream in(models_dir() / (name + ".json"));
   return nlohmann::json::parse(in);
 }
-
-// A fresh directory, removed with its contents at scope exit. Unique per process and instance,
-// since ctest runs test cases in parallel processes.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path_ = std::filesystem::temp_directory_path() /
-            ("apo_common_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  TempDir(TempDir&&) = delete;
-  TempDir& operator=(TempDir&&) = delete;
-
-  const std::filesystem::path& path() const { return path_; }
-
-  std::filesystem::path write(const std::string& name, const std::string& text) const {
-    auto file = path_ / name;
-    std::ofstream(file, std::ios::binary) << text;
-    return file;
-  }
-
- private:
-  std::filesystem::path path_;
-};
 
 // The what() of the Exception `f` throws; fails the test if it throws nothing or something else.
 template <typename Exception, typename F>

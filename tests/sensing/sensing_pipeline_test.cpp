@@ -26,30 +26,15 @@
 #include "apo/dds/topics.hpp"
 #include "apo/msg/validate.hpp"
 #include "process.hpp"
+#include "temp_dir.hpp"
 #include "test_paths.hpp"
 
 namespace apo {
 namespace {
 
+using apo::testing::TempDir;
+
 using namespace std::chrono_literals;
-
-class TempDir {
- public:
-  TempDir()
-      : path_(std::filesystem::temp_directory_path() /
-              ("apo-sensing-pipeline-" + std::to_string(getpid()))) {
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  TempDir(TempDir&&) = delete;
-  TempDir& operator=(TempDir&&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 TEST(SensingPipelineTest, SimulatorAndSegmenterProcesses) {
   const TempDir dir;

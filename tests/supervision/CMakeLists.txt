@@ -18,6 +18,18 @@ if(TARGET apo-relation-classifier)
   add_dependencies(watchdog_test apo apo-launch apo-relation-classifier)
 endif()
 
+# The live recognizer swap (issue 10): apo demo without its recognizer, which runs under a launcher
+# of its own and is replaced by the other implementation at one moment of one task.
+if(TARGET apo-recognizer-pcl AND TARGET apo-recognizer-ppf AND TARGET apo-planner
+   AND TARGET apo-executor AND TARGET apo-segmenter AND TARGET apo-sensor-sim)
+  apo_add_gtest(recognizer_swap_test SERIAL
+    SOURCES recognizer_swap_test.cpp
+    LIBS apo_test_support nlohmann_json::nlohmann_json
+    LABELS "launch;dds;e2e")
+  add_dependencies(recognizer_swap_test apo apo-relation-classifier apo-planner apo-executor
+                   apo-segmenter apo-sensor-sim apo-recognizer-pcl apo-recognizer-ppf)
+endif()
+
 # The kill matrix (issue 10): apo demo with each process killed at three moments of each task and
 # restarted by the launcher. CI runs a seeded sample of 4 runs (seed 8: the recognizer during
 # task 3, the simulator while the person moves, ...); tests/supervision/kill_matrix runs all 54.

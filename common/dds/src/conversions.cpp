@@ -77,4 +77,34 @@ WorldModel from_msg(const msg::WorldModel& m) {
   return world;
 }
 
+namespace {
+
+std::optional<std::string> unknown(const std::string& id, const std::string& field,
+                                   const ModelLibrary& models) {
+  if (id.empty() || models.contains(id)) {
+    return std::nullopt;
+  }
+  return "unknown model '" + id + "' (" + field + ")";
+}
+
+}  // namespace
+
+std::optional<std::string> unknown_model(const msg::RelationTransition& t,
+                                         const ModelLibrary& models) {
+  if (auto u = unknown(t.model_id(), "model_id", models)) {
+    return u;
+  }
+  for (std::size_t i = 0; i < t.world().size(); ++i) {
+    const msg::CorrectedObject& o = t.world()[i];
+    if (auto u = unknown(o.model_id(), "world[" + std::to_string(i) + "].model_id", models)) {
+      return u;
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> unknown_model(const msg::TaskPlan& plan, const ModelLibrary& models) {
+  return unknown(plan.model_id(), "model_id", models);
+}
+
 }  // namespace apo::dds

@@ -191,4 +191,16 @@ int service_main(int argc, char** argv, const ServiceInfo& info, const NodeFacto
   }
 }
 
+void report_recovery(const PersistentLedger& ledger, Health& health, std::string_view stage,
+                     std::string_view done) {
+  if (!ledger.load_error().empty()) {
+    std::cerr << "[warn] " << stage << ": " << ledger.load_error() << "; starting fresh\n";
+    health.record_error(ledger.load_error());
+  } else if (ledger.ledger().size() > 0) {
+    std::cerr << "[info] " << stage << ": " << ledger.ledger().size() << " segments " << done
+              << " before the restart (" << ledger.file()->path().string() << "); they are not "
+              << done << " or published again unless their inputs change\n";
+  }
+}
+
 }  // namespace apo::dds

@@ -32,7 +32,7 @@ if(BUILD_TESTING)
   target_include_directories(apo_launch_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/test)
   target_compile_definitions(apo_launch_testing PRIVATE
     APO_LAUNCH_EXECUTABLE="$<TARGET_FILE:apo-launch>")
-  target_link_libraries(apo_launch_testing PRIVATE apo_warnings)
+  target_link_libraries(apo_launch_testing PUBLIC apo_test_support PRIVATE apo_warnings)
   add_dependencies(apo_launch_testing apo-launch)
 
   apo_add_gtest(launch_test

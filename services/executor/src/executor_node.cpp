@@ -11,6 +11,7 @@
 
 #include "apo/common/world_model.hpp"
 #include "apo/dds/conversions.hpp"
+#include "apo/dds/service.hpp"
 #include "apo/dds/topics.hpp"
 #include "apo/msg/json.hpp"
 #include "apo/msg/validate.hpp"
@@ -59,7 +60,7 @@ ExecutorNode::ExecutorNode(dds::ServiceContext& ctx, ExecutorConfig config)
       plans_(ctx.participant(), dds::kTaskPlan),
       transitions_(ctx.participant(), dds::kRelationTransition),
       worlds_(ctx.participant(), dds::kWorldModel) {
-  report_ledger();
+  dds::report_recovery(ledger_, health_, "executor", "executed");
   ctx.loop().on(plans_, [this](msg::TaskPlan& s) { on_plan(s); });
   ctx.loop().on(transitions_, [this](msg::RelationTransition& s) { on_transition(s); });
   ctx.loop().on(worlds_, [this](msg::WorldModel& s) { on_world_model(s); });
@@ -72,6 +73,12 @@ void ExecutorNode::on_plan(const msg::TaskPlan& sample) {
   if (plans_seen_[segment] == seen) {
     return;  // a duplicate (e.g. re-sent by a restarted planner)
   }
+  if (const auto unknown = dds::unknown_model(sample, executor_.models())) {
+    const std::string error = "dropped plan of segment " + std::to_string(segment) + ": " + *unknown;
+    warn(error);
+    health_.count_invalid(error);
+    return;
+  }
   join_.add_plan(segment, plan_from_msg(sample), ExecutionJoin::Clock::now());
   plans_seen_[segment] = std::move(seen);
   plan_stamps_[segment] = sample.header().stamp_ns();
@@ -82,6 +89,13 @@ void ExecutorNode::on_transition(const msg::RelationTransition& sample) {
   const std::uint64_t segment = sample.segment_id();
   std::string seen = content(sample);
   if (transitions_seen_[segment] == seen) {
+    return;
+  }
+  if (const auto unknown = dds::unknown_model(sample, executor_.models())) {
+    const std::string error =
+        "dropped transition of segment " + std::to_string(segment) + ": " + *unknown;
+    warn(error);
+    health_.count_invalid(error);
     return;
   }
   try {
@@ -120,17 +134,6 @@ void ExecutorNode::on_world_model(const msg::WorldModel& sample) {
 void ExecutorNode::execute_ready() {
   for (const ExecutionJoin::Job& job : join_.take_ready(ExecutionJoin::Clock::now())) {
     execute(job);
-  }
-}
-
-void ExecutorNode::report_ledger() {
-  if (!ledger_.load_error().empty()) {
-    warn(ledger_.load_error() + "; starting fresh");
-    health_.record_error(ledger_.load_error());
-  } else if (ledger_.ledger().size() > 0) {
-    std::cerr << "[info] executor: " << ledger_.ledger().size() << " segments executed before the "
-              << "restart (" << ledger_.file()->path().string() << "); they are not executed or "
-              << "published again unless their inputs change\n";
   }
 }
 

@@ -32,7 +32,6 @@ class ExecutorNode : public dds::Node {
   void on_world_model(const msg::WorldModel& sample);
   void execute_ready();
   void execute(const ExecutionJoin::Job& job);
-  void report_ledger();
   // Of the samples the segment's run is made from (plan, transition, pre and post world).
   std::uint64_t input_fingerprint(std::uint64_t segment) const;
 

@@ -173,6 +173,41 @@ TEST_F(ExecutorNodeTest, ExecutesEachSegmentOnceAndKeepsGoingAfterBadInput) {
   EXPECT_EQ(received_[6].front().verdict(), msg::VERDICT_VERIFIED);
 }
 
+// A plan or a transition naming a model the executor does not know is dropped and counted when
+// it arrives, with the model named (it could never be simulated); the next segment still runs.
+TEST_F(ExecutorNodeTest, AnUnknownModelIsDroppedAndCounted) {
+  const Task& castle = paper_tasks()[0];
+  const auto dropped_before = participant_.health().snapshot().dropped_invalid;
+  planner::TaskPlan dragon = castle.plan;
+  dragon.model_id = "dragon";
+  transitions_.write(transition_msg(castle, 1));
+  plans_.write(stamped(plan_to_msg(dragon, 1), 1));
+  ASSERT_TRUE(loop_.run_until(
+      [&] { return participant_.health().snapshot().dropped_invalid == dropped_before + 1; }, 10s));
+  EXPECT_NE(participant_.health().snapshot().last_error.find(
+                "dropped plan of segment 1: unknown model 'dragon' (model_id)"),
+            std::string::npos)
+      << participant_.health().snapshot().last_error;
+
+  msg::RelationTransition wyvern = transition_msg(castle, 2);
+  wyvern.model_id("wyvern");
+  transitions_.write(wyvern);
+  plans_.write(stamped(plan_to_msg(castle.plan, 2), 2));
+  ASSERT_TRUE(loop_.run_until(
+      [&] { return participant_.health().snapshot().dropped_invalid == dropped_before + 2; }, 10s));
+  EXPECT_NE(participant_.health().snapshot().last_error.find("unknown model 'wyvern'"),
+            std::string::npos)
+      << participant_.health().snapshot().last_error;
+
+  worlds_.write(world_msg(castle.pre, 3));
+  transitions_.write(transition_msg(castle, 3));
+  plans_.write(stamped(plan_to_msg(castle.plan, 3), 3));
+  ASSERT_TRUE(wait_for_results(3));
+  EXPECT_EQ(received_[3].front().verdict(), msg::VERDICT_VERIFIED) << received_[3].front().reason();
+  EXPECT_TRUE(received_[1].empty());
+  EXPECT_TRUE(received_[2].empty());
+}
+
 // The recognizer saw the castle 4 mm too low; the classifier's fine localization put it back on
 // the table. The block's simulation is built at the corrected pose, so the block lands where it
 // was observed; without the correction it lands 4 mm low.

@@ -11,6 +11,7 @@
 
 #include "apo/common/world_model.hpp"
 #include "apo/dds/conversions.hpp"
+#include "apo/dds/service.hpp"
 #include "apo/dds/topics.hpp"
 #include "apo/msg/json.hpp"
 #include "apo/msg/validate.hpp"
@@ -54,7 +55,7 @@ PlannerNode::PlannerNode(dds::ServiceContext& ctx, PlannerConfig config)
       writer_(ctx.participant(), dds::kTaskPlan),
       transitions_(ctx.participant(), dds::kRelationTransition),
       worlds_(ctx.participant(), dds::kWorldModel) {
-  report_ledger();
+  dds::report_recovery(ledger_, health_, "planner", "planned");
   ctx.loop().on(transitions_, [this](msg::RelationTransition& s) { on_transition(s); });
   ctx.loop().on(worlds_, [this](msg::WorldModel& s) { on_world_model(s); });
   ctx.loop().every(kPollPeriod, [this] { plan_ready(); });
@@ -65,6 +66,13 @@ void PlannerNode::on_transition(const msg::RelationTransition& sample) {
   std::string seen = content(sample);
   if (transitions_seen_[segment] == seen) {
     return;  // a duplicate (e.g. re-sent by a restarted classifier)
+  }
+  if (const auto unknown = dds::unknown_model(sample, models_)) {
+    const std::string error =
+        "dropped transition of segment " + std::to_string(segment) + ": " + *unknown;
+    warn(error);
+    health_.count_invalid(error);
+    return;
   }
   try {
     join_.add_transition(segment, relation_classifier::from_msg(sample), InputJoin::Clock::now());
@@ -102,17 +110,6 @@ void PlannerNode::on_world_model(const msg::WorldModel& sample) {
 void PlannerNode::plan_ready() {
   for (const InputJoin::Job& job : join_.take_ready(InputJoin::Clock::now())) {
     plan(job);
-  }
-}
-
-void PlannerNode::report_ledger() {
-  if (!ledger_.load_error().empty()) {
-    warn(ledger_.load_error() + "; starting fresh");
-    health_.record_error(ledger_.load_error());
-  } else if (ledger_.ledger().size() > 0) {
-    std::cerr << "[info] planner: " << ledger_.ledger().size() << " segments planned before the "
-              << "restart (" << ledger_.file()->path().string() << "); they are not planned or "
-              << "published again unless their inputs change\n";
   }
 }
 

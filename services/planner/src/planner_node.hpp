@@ -32,7 +32,6 @@ class PlannerNode : public dds::Node {
   void on_world_model(const msg::WorldModel& sample);
   void plan_ready();
   void plan(const InputJoin::Job& job);
-  void report_ledger();
   // Of the samples the segment's plan is made from (transition, pre and post world).
   std::uint64_t input_fingerprint(std::uint64_t segment) const;
 

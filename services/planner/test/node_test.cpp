@@ -115,18 +115,36 @@ TEST_F(PlannerNodeTest, PlansEachSegmentOnceAndKeepsGoingAfterBadInput) {
   EXPECT_EQ(received_[1].size(), 1u);
   EXPECT_EQ(received_[2].front().status(), msg::PLAN_OK) << received_[2].front().reason();
 
-  // Segment 3: an unknown model is a failed plan on the topic, recorded as the last error.
+  // Segment 3: a transition naming an unknown model is dropped and counted at once (it could
+  // never join a world model: those are checked against the same library), with the model named.
+  auto dropped_before = participant_.health().snapshot().dropped_invalid;
   Scene dragon = castle;
   dragon.transition.model_id = "dragon";
   worlds_.write(world_msg(castle.post, 3));
   transitions_.write(transition_msg(dragon, 3));
-  ASSERT_TRUE(wait_for_plans(3));
-  EXPECT_EQ(received_[3].front().status(), msg::PLAN_FAILED);
-  EXPECT_NE(received_[3].front().reason().find("unknown model 'dragon'"), std::string::npos);
-  EXPECT_NE(participant_.health().snapshot().last_error.find("dragon"), std::string::npos);
+  ASSERT_TRUE(loop_.run_until(
+      [&] { return participant_.health().snapshot().dropped_invalid == dropped_before + 1; }, 10s));
+  EXPECT_NE(participant_.health().snapshot().last_error.find("unknown model 'dragon' (model_id)"),
+            std::string::npos)
+      << participant_.health().snapshot().last_error;
+  // So is one whose corrected world names one.
+  msg::RelationTransition wyvern = transition_msg(castle, 6);
+  wyvern.world().resize(1);
+  wyvern.world()[0].instance_id("castle-1");
+  wyvern.world()[0].model_id("wyvern");
+  wyvern.world()[0].X_WO_observed(dds::to_msg(at(0.0, 0.0, 0.04)));
+  wyvern.world()[0].X_WO(dds::to_msg(at(0.0, 0.0, 0.04)));
+  ASSERT_TRUE(msg::validate(wyvern).ok()) << msg::validate(wyvern).error;
+  worlds_.write(world_msg(castle.post, 6));
+  transitions_.write(wyvern);
+  ASSERT_TRUE(loop_.run_until(
+      [&] { return participant_.health().snapshot().dropped_invalid == dropped_before + 2; }, 10s));
+  EXPECT_NE(participant_.health().snapshot().last_error.find("'wyvern' (world[0].model_id)"),
+            std::string::npos)
+      << participant_.health().snapshot().last_error;
 
   // Segment 4: a face index beyond int is dropped and counted; segment 5 is still planned.
-  const auto dropped_before = participant_.health().snapshot().dropped_invalid;
+  dropped_before = participant_.health().snapshot().dropped_invalid;
   msg::RelationTransition broken = transition_msg(castle, 4);
   broken.post().contacts()[0].environment_face(0x80000000u);
   worlds_.write(world_msg(castle.post, 4));
@@ -137,6 +155,8 @@ TEST_F(PlannerNodeTest, PlansEachSegmentOnceAndKeepsGoingAfterBadInput) {
   EXPECT_TRUE(received_[4].empty());
   EXPECT_EQ(participant_.health().snapshot().dropped_invalid, dropped_before + 1);
   EXPECT_EQ(received_[5].front().status(), msg::PLAN_OK);
+  EXPECT_TRUE(received_[3].empty());
+  EXPECT_TRUE(received_[6].empty());
 }
 
 TEST_F(PlannerNodeTest, AFailedTransitionGivesAFailedPlanThatSaysWhy) {

@@ -37,14 +37,7 @@ RelationClassifierNode::RelationClassifierNode(dds::ServiceContext& ctx,
       sequence_(shapes_, workcell_, params_.identification, params_.correction),
       writer_(ctx.participant(), dds::kRelationTransition),
       reader_(ctx.participant(), dds::kWorldModel) {
-  if (!ledger_.load_error().empty()) {
-    std::cerr << "[warn] " << ledger_.load_error() << "; starting fresh\n";
-    health_.record_error(ledger_.load_error());
-  } else if (ledger_.ledger().size() > 0) {
-    std::cerr << "[info] " << ledger_.ledger().size() << " transitions published before the "
-              << "restart (" << ledger_.file()->path().string()
-              << "); they are not published again unless they change\n";
-  }
+  dds::report_recovery(ledger_, health_, "relation-classifier", "classified");
   ctx.loop().on(reader_, [this](msg::WorldModel& sample) { on_world_model(sample); });
 }
 

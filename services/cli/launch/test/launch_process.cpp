@@ -36,25 +36,6 @@ std::chrono::milliseconds remaining(Clock::time_point deadline) {
 
 std::string launcher_path() { return APO_LAUNCH_EXECUTABLE; }
 
-TempDir::TempDir() {
-  std::string pattern = "/tmp/apo-launch-test.XXXXXX";
-  if (::mkdtemp(pattern.data()) == nullptr) {
-    throw std::system_error(errno, std::generic_category(), "mkdtemp");
-  }
-  path_ = pattern;
-}
-
-TempDir::~TempDir() {
-  std::error_code ignored;
-  std::filesystem::remove_all(path_, ignored);
-}
-
-std::filesystem::path TempDir::write(const std::string& name, const std::string& content) const {
-  auto file = path_ / name;
-  std::ofstream(file, std::ios::binary | std::ios::trunc) << content;
-  return file;
-}
-
 CapturedProcess::CapturedProcess(
     const std::vector<std::string>& argv,
     const std::vector<std::pair<std::string, std::string>>& environment) {

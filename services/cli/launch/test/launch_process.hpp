@@ -11,34 +11,19 @@
 
 #include <sys/types.h>
 
+#include "temp_dir.hpp"
+
 // Test support for running the launcher (or any program) as a real child process and watching
 // its output; shared by the launcher's own tests and the systemd-unit tests in tests/systemd.
 
 namespace apo::launch::testing {
 
+using apo::testing::TempDir;
+
 using namespace std::chrono_literals;
 
 /// The apo-launch executable of this build.
 std::string launcher_path();
-
-/// A fresh directory under /tmp, removed with its contents.
-class TempDir {
- public:
-  TempDir();
-  ~TempDir();
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  TempDir(TempDir&&) = delete;
-  TempDir& operator=(TempDir&&) = delete;
-
-  const std::filesystem::path& path() const { return path_; }
-
-  /// Writes `content` to `name` inside the directory and returns the file's path.
-  std::filesystem::path write(const std::string& name, const std::string& content) const;
-
- private:
-  std::filesystem::path path_;
-};
 
 /// A child process with stdout and stderr captured (together, in order) as lines. The
 /// destructor kills it (SIGKILL) and reaps it if it is still running.

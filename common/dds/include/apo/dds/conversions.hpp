@@ -4,8 +4,12 @@
 /// (poses, vectors, world models). Service-specific conversions live in each service's
 /// src/conversions.{hpp,cpp}. Messages reaching these functions have passed msg::validate.
 
+#include <optional>
+#include <string>
+
 #include <Eigen/Core>
 
+#include "apo/common/model_library.hpp"
 #include "apo/common/pose.hpp"
 #include "apo/common/world_model.hpp"
 #include "apo/msg/types.hpp"
@@ -25,5 +29,13 @@ WorldPhase from_msg(msg::WorldPhase phase);
 /// header.stamp_ns and sequence_number are the caller's; segment_id, phase and key are set.
 msg::WorldModel to_msg(const WorldModel& world);
 WorldModel from_msg(const msg::WorldModel& world);
+
+/// The first model id a sample names that `models` does not hold, said as "unknown model 'ID'
+/// (FIELD)"; nullopt when every one is known. Empty ids (a failed transition or plan may not know
+/// its object) are not model ids. A stage drops and counts such a sample at once rather than hold
+/// it for a join it can never complete.
+std::optional<std::string> unknown_model(const msg::RelationTransition& t,
+                                         const ModelLibrary& models);
+std::optional<std::string> unknown_model(const msg::TaskPlan& plan, const ModelLibrary& models);
 
 }  // namespace apo::dds

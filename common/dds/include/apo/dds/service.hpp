@@ -19,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "apo/common/publication_ledger.hpp"
 #include "apo/dds/loop.hpp"
 #include "apo/dds/participant.hpp"
 #include "apo/dds/writer.hpp"
@@ -124,6 +125,14 @@ ServiceArgs parse_service_args(int argc, const char* const* argv);
 
 /// Loads a JSON file; throws std::runtime_error naming the file and the parse error position.
 nlohmann::json load_config_file(const std::string& path);
+
+/// Says at start-up what a stage's publication ledger brought back (its README, "After a
+/// restart"): a file that was ignored as a warning, also recorded in `health` for the heartbeat;
+/// otherwise, when it holds segments, "[info] STAGE: N segments DONE before the restart (FILE);
+/// they are not DONE or published again unless their inputs change". `done` is a past
+/// participle ("planned", "executed", "classified").
+void report_recovery(const PersistentLedger& ledger, Health& health, std::string_view stage,
+                     std::string_view done);
 
 /// Runs the service until SIGINT or SIGTERM. Returns the process exit code: 0 after a clean
 /// stop, 1 on a startup error (printed once), 2 on a bad command line.

@@ -5,16 +5,21 @@
 //   restores it; truncated, CRC-corrupted and non-MCAP files give clear errors on every verb;
 // - world models recorded around apo-relation-classifier (and apo-planner, when built) and replayed
 //   into fresh ones give the same transitions and plans, payload for payload (the stages are
-//   deterministic).
+//   deterministic);
+// - `apo-bag play --reliable` delivers every one of many camera frames played fast into a
+//   reliable reader, and reports (exit 1) a reader that stops acknowledging.
 
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -24,6 +29,7 @@
 #include "apo/common/workcell.hpp"
 #include "apo/common/world_model.hpp"
 #include "apo/dds/conversions.hpp"
+#include "apo/dds/participant.hpp"
 #include "apo/msg/json.hpp"
 #include "apo/msg/testing/samples.hpp"
 #include "apo/recorder/check.hpp"
@@ -31,6 +37,7 @@
 #include "apo/recorder/writer.hpp"
 #include "conversions.hpp"
 #include "process.hpp"
+#include "raw_type.hpp"
 
 namespace apo {
 namespace {
@@ -346,6 +353,194 @@ TEST(BagTest, DamagedFilesGiveClearErrorsOnEveryVerb) {
   EXPECT_EQ(run_bag({"play", good, "--remap", "nonsense"}).first, 2);
   EXPECT_EQ(run_bag({"record", "apo/no/such/topic"}).first, 2);
   EXPECT_EQ(run_bag({"record", "--compression", "gzip"}).first, 2);
+}
+
+// A recording of `frames` 640x480 camera frames at 30 Hz (frame_index i, first byte i % 256)
+// and a world model every 30 frames.
+std::string write_camera_recording(const TempDir& dir, int frames) {
+  std::string path = dir / "camera.mcap";
+  recorder::McapWriter w(path);
+  const auto image_spec = *recorder::pipeline_topic("apo/camera/image");
+  const auto world_spec = *recorder::pipeline_topic("apo/world/model");
+  const auto images = w.add_channel(w.add_schema(image_spec.type_name, "omgidl", "module apo {};"),
+                                    image_spec.name, "cdr", recorder::channel_metadata(image_spec));
+  const auto worlds = w.add_channel(w.add_schema(world_spec.type_name, "omgidl", "module apo {};"),
+                                    world_spec.name, "cdr", recorder::channel_metadata(world_spec));
+  msg::Image image = msg::testing::sample<msg::Image>();
+  image.width(640);
+  image.height(480);
+  image.step(640);
+  image.data().assign(std::size_t{640} * 480, 90);
+  const std::uint64_t t0 = 1'700'000'000'000'000'000ULL;
+  std::uint32_t world_sequence = 0;
+  for (int i = 0; i < frames; ++i) {
+    const std::uint64_t t = t0 + static_cast<std::uint64_t>(i) * 33'333'333ULL;
+    image.frame_index(static_cast<std::uint64_t>(i));
+    image.header().sequence_number(static_cast<std::uint64_t>(i) + 1);
+    image.data()[0] = static_cast<std::uint8_t>(i % 256);
+    w.write({images, static_cast<std::uint32_t>(i) + 1, t, t}, recorder::to_cdr(image));
+    if (i % 30 == 0) {
+      auto world = msg::testing::sample<msg::WorldModel>();
+      world.segment_id(++world_sequence);
+      world.header().segment_id(world_sequence);
+      w.write({worlds, world_sequence, t + 1, t + 1}, recorder::to_cdr(world));
+    }
+  }
+  w.close();
+  return path;
+}
+
+// A reader in this process on `topic` with its own QoS (raw samples: on a participant of its
+// own), drained by a thread of its own unless `drain` is false, taking a sample every `pause`.
+class RawCollector {
+ public:
+  RawCollector(const std::string& topic, const eprosima::fastdds::dds::DataReaderQos& qos,
+               bool drain = true, std::chrono::milliseconds pause = 0ms)
+      : participant_("bag-test-reader-" + topic.substr(topic.rfind('/') + 1),
+                     dds::DdsOptions{.domain_id = testing::test_domain()}),
+        reader_(participant_, topic,
+                recorder::raw_type_support(recorder::pipeline_topic(topic)->type_name), qos) {
+    if (drain) {
+      thread_ = std::thread([this, pause] {
+        recorder::RawSample raw;
+        eprosima::fastdds::dds::SampleInfo info;
+        while (!stop_) {
+          bool any = false;
+          while (reader_.take(raw, info)) {
+            {
+              std::lock_guard lock(mutex_);
+              samples_.push_back(raw.bytes);
+            }
+            any = true;
+            std::this_thread::sleep_for(pause);
+          }
+          if (!any) {
+            std::this_thread::sleep_for(1ms);
+          }
+        }
+      });
+    }
+  }
+  ~RawCollector() {
+    stop_ = true;
+    if (thread_.joinable()) {
+      thread_.join();
+    }
+  }
+  RawCollector(const RawCollector&) = delete;
+  RawCollector& operator=(const RawCollector&) = delete;
+  RawCollector(RawCollector&&) = delete;
+  RawCollector& operator=(RawCollector&&) = delete;
+
+  std::size_t count() {
+    std::lock_guard lock(mutex_);
+    return samples_.size();
+  }
+  std::vector<std::vector<std::uint8_t>> samples() {
+    std::lock_guard lock(mutex_);
+    return samples_;
+  }
+
+ private:
+  dds::Participant participant_;
+  recorder::RawReader reader_;
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::vector<std::vector<std::uint8_t>> samples_;
+  std::thread thread_;
+};
+
+// `apo bag play --reliable` (issue 10): 900 camera frames (30 s at 30 Hz) played as fast as the
+// reader takes them into a reliable reader that wants everything: every frame arrives, in
+// order, byte for byte, and so does every world model. (The recorded QoS, best effort, would
+// lose most of them at this rate: see tests/bench/bag_bench replay.)
+TEST(BagTest, ReliablePlayDeliversEveryCameraFrameToAReliableReader) {
+  TempDir dir;
+  constexpr int kFrames = 900;
+  const std::string file = write_camera_recording(dir, kFrames);
+  RawCollector images("apo/camera/image",
+                      recorder::lossless_reader_qos(dds::QosPreset::kSensorData));
+  RawCollector worlds("apo/world/model", recorder::lossless_reader_qos(dds::QosPreset::kState));
+  Process play(
+      {bin("apo-bag"), "play", file, "--reliable", "--rate", "1000", "--wait-for-readers", "1"},
+      domain_env());
+  ASSERT_EQ(play.wait(120s), 0) << play.stderr_text();
+  EXPECT_NE(play.stderr_text().find("apo/camera/image: apo::msg::Image, sensor_data (best_effort, "
+                                    "volatile, depth 4) -> reliable, transient_local, keep all"),
+            std::string::npos)
+      << play.stderr_text();
+  EXPECT_NE(play.stderr_text().find("played " + std::to_string(kFrames + kFrames / 30)),
+            std::string::npos)
+      << play.stderr_text();
+  // play exits once every reliable reader acknowledged everything: all is here (or on its way
+  // up this process's middleware threads).
+  ASSERT_TRUE(eventually([&] { return images.count() >= kFrames; }, 30s)) << images.count();
+  ASSERT_TRUE(eventually([&] { return worlds.count() >= kFrames / 30; }, 30s)) << worlds.count();
+  const auto got = images.samples();
+  ASSERT_EQ(got.size(), static_cast<std::size_t>(kFrames));
+  for (int i = 0; i < kFrames; ++i) {
+    msg::Image m;
+    ASSERT_TRUE(recorder::from_cdr(got[i], m)) << i;
+    EXPECT_EQ(m.frame_index(), static_cast<std::uint64_t>(i));
+    EXPECT_EQ(m.data().size(), 640u * 480u);
+    EXPECT_EQ(m.data()[0], static_cast<std::uint8_t>(i % 256));
+  }
+  EXPECT_EQ(worlds.count(), static_cast<std::size_t>(kFrames / 30));
+}
+
+// A slow reliable reader whose keep-all queue holds 4 samples: --reliable waits for it, and it
+// gets every frame (a best-effort writer would overrun it).
+TEST(BagTest, ReliablePlayPacesOnASlowReaderWithASmallQueue) {
+  TempDir dir;
+  constexpr int kFrames = 60;
+  const std::string file = write_camera_recording(dir, kFrames);
+  auto qos = recorder::lossless_reader_qos(dds::QosPreset::kSensorData);
+  qos.resource_limits().max_samples = 4;
+  qos.resource_limits().max_samples_per_instance = 4;
+  RawCollector slow("apo/camera/image", qos, /*drain=*/true, 10ms);
+  Process play({bin("apo-bag"), "play", file, "--reliable", "--rate", "1000", "--topics",
+                "apo/camera/image", "--wait-for-readers", "1"},
+               domain_env());
+  ASSERT_EQ(play.wait(60s), 0) << play.stderr_text();
+  ASSERT_TRUE(eventually([&] { return slow.count() >= kFrames; }, 30s)) << slow.count();
+  const auto got = slow.samples();
+  ASSERT_EQ(got.size(), static_cast<std::size_t>(kFrames));
+  for (int i = 0; i < kFrames; ++i) {
+    msg::Image m;
+    ASSERT_TRUE(recorder::from_cdr(got[i], m)) << i;
+    EXPECT_EQ(m.frame_index(), static_cast<std::uint64_t>(i));
+  }
+}
+
+// A reliable reader that takes nothing and holds 4 samples: with --reliable the player's write
+// waits --ack-timeout for it, then play stops with an error that names the topic and where it
+// stopped (exit 1), rather than dropping frames silently. Bad combinations are usage errors.
+TEST(BagTest, ReliablePlayReportsAReaderThatStopsAcknowledgingAndRefusesBadOptions) {
+  TempDir dir;
+  const std::string file = write_camera_recording(dir, 60);
+  auto qos = recorder::lossless_reader_qos(dds::QosPreset::kSensorData);
+  qos.resource_limits().max_samples = 4;
+  qos.resource_limits().max_samples_per_instance = 4;
+  RawCollector stuck("apo/camera/image", qos, /*drain=*/false);
+  Process play({bin("apo-bag"), "play", file, "--reliable", "--rate", "1000", "--topics",
+                "apo/camera/image", "--wait-for-readers", "1", "--ack-timeout", "0.5"},
+               domain_env());
+  const auto code = play.wait(60s);
+  EXPECT_EQ(code, 1) << play.stderr_text();
+  EXPECT_NE(play.stderr_text().find("apo bag play: error: apo/camera/image: a write waited 0.5 s "
+                                    "(--ack-timeout) for the reliable readers to acknowledge"),
+            std::string::npos)
+      << play.stderr_text();
+  EXPECT_NE(play.stderr_text().find("stopped at message"), std::string::npos) << play.stderr_text();
+
+  auto [usage, out] = run_bag({"play", file, "--reliable", "--ack-timeout", "0"});
+  EXPECT_EQ(usage, 2) << out;
+  EXPECT_NE(out.find("--reliable needs a positive --ack-timeout"), std::string::npos) << out;
+  std::tie(usage, out) = run_bag({"play", file, "--ack-timeout", "-1"});
+  EXPECT_EQ(usage, 2) << out;
+  std::tie(usage, out) = run_bag({"play", "--help"});
+  EXPECT_EQ(usage, 0) << out;
+  EXPECT_NE(out.find("[--reliable]"), std::string::npos) << out;
 }
 
 #ifdef APO_HAVE_RELATION_CLASSIFIER

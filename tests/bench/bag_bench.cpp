@@ -5,10 +5,12 @@
 //       other topic) for S seconds (default 20) while `apo-bag record --all` records it; prints
 //       the recorder process's CPU time as a percentage of one core (getrusage over its whole
 //       life, and /proc over the publishing window) and what it recorded of what was published.
-//   bag_bench replay [--seconds S] [--rate R]
+//   bag_bench replay [--seconds S] [--rate R] [--reliable]
 //       writes a recording of S seconds (default 60) of that traffic, plays it with `apo-bag
 //       play --rate R` (default 10) into readers with the pipeline's QoS, and prints what each
-//       topic lost.
+//       topic lost (best-effort camera frames may be: exit 1 only if a reliable reader lost
+//       any). With --reliable: `apo-bag play --reliable` into readers that want everything
+//       (reliable, keep all, on every topic): nothing may be lost.
 //   bag_bench generate FILE [--seconds S] [--compression C]
 //       only writes the recording (for tools).
 //
@@ -17,18 +19,24 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <sys/resource.h>
 
 #include "apo/dds/loop.hpp"
@@ -43,6 +51,7 @@
 #include "bag_traffic.hpp"
 #include "conversions.hpp"
 #include "process.hpp"
+#include "raw_type.hpp"
 
 namespace {
 
@@ -336,18 +345,91 @@ class Counters {
   std::thread thread_;
 };
 
-int replay(double seconds, double rate) {
+// Readers that want everything (rec::lossless_reader_qos: reliable, keep all) on every topic,
+// counting what arrives, on a thread of their own. Raw samples: their participant registers
+// only raw types.
+class LosslessCounters {
+ public:
+  LosslessCounters() : participant_("bag-bench-lossless-reader", {.domain_id = domain()}) {
+    for (const rec::TopicSpec& t : rec::pipeline_topics()) {
+      readers_.push_back(std::make_unique<rec::RawReader>(participant_, t.name,
+                                                          rec::raw_type_support(t.type_name),
+                                                          rec::lossless_reader_qos(t.qos)));
+    }
+    thread_ = std::thread([this] { run(); });
+  }
+  ~LosslessCounters() {
+    stop_ = true;
+    guard_.set_trigger_value(true);
+    thread_.join();
+  }
+  LosslessCounters(const LosslessCounters&) = delete;
+  LosslessCounters& operator=(const LosslessCounters&) = delete;
+  LosslessCounters(LosslessCounters&&) = delete;
+  LosslessCounters& operator=(LosslessCounters&&) = delete;
+  std::map<std::string, std::uint64_t> snapshot() {
+    std::lock_guard lock(mutex_);
+    return counts_;
+  }
+
+ private:
+  void run() {
+    eprosima::fastdds::dds::WaitSet wait_set;
+    for (const auto& r : readers_) {
+      wait_set.attach_condition(r->condition());
+    }
+    wait_set.attach_condition(guard_);
+    eprosima::fastdds::dds::ConditionSeq triggered;
+    rec::RawSample sample;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (!stop_) {
+      wait_set.wait(triggered, eprosima::fastrtps::Duration_t(1.0));
+      for (const auto& r : readers_) {
+        while (r->take(sample, info)) {
+          std::lock_guard lock(mutex_);
+          ++counts_[r->topic()];
+        }
+      }
+    }
+    for (const auto& r : readers_) {
+      wait_set.detach_condition(r->condition());
+    }
+    wait_set.detach_condition(guard_);
+  }
+  dds::Participant participant_;
+  std::vector<std::unique_ptr<rec::RawReader>> readers_;
+  eprosima::fastdds::dds::GuardCondition guard_;
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::map<std::string, std::uint64_t> counts_;
+  std::thread thread_;
+};
+
+int replay(double seconds, double rate, bool reliable) {
   const auto file = std::filesystem::temp_directory_path() /
                     ("apo-bag-bench-replay-" + std::to_string(getpid()) + ".mcap");
   generate(file, seconds, rec::Compression::kZstd);
   const auto events = apo::bench::schedule(seconds);
-  dds::Participant participant("bag-bench-reader", {.domain_id = domain()});
-  Counters counters(participant);
+  // Either the pipeline's readers (their presets' QoS) or readers that want everything.
+  std::optional<dds::Participant> participant;
+  std::optional<Counters> counters;
+  std::optional<LosslessCounters> lossless;
+  if (reliable) {
+    lossless.emplace();
+  } else {
+    participant.emplace("bag-bench-reader", dds::DdsOptions{.domain_id = domain()});
+    counters.emplace(*participant);
+  }
+  const auto snapshot = [&] { return reliable ? lossless->snapshot() : counters->snapshot(); };
+  std::vector<std::string> args = {
+      bin("apo-bag"),       "play", file.string(), "--rate", std::to_string(rate),
+      "--wait-for-readers", "1"};
+  if (reliable) {
+    args.emplace_back("--reliable");
+  }
   const double cpu_before = children_cpu_s();
   const auto start = Clock::now();
-  apo::testing::Process player({bin("apo-bag"), "play", file.string(), "--rate",
-                                std::to_string(rate), "--wait-for-readers", "1"},
-                               {{"APO_DOMAIN_ID", std::to_string(domain())}});
+  apo::testing::Process player(args, {{"APO_DOMAIN_ID", std::to_string(domain())}});
   const auto status = player.wait(std::chrono::seconds(static_cast<int>(seconds / rate) + 120));
   const double play_s = std::chrono::duration<double>(Clock::now() - start).count();
   const double cpu = children_cpu_s() - cpu_before;
@@ -357,27 +439,40 @@ int replay(double seconds, double rate) {
   }
   const auto expected = expected_counts(events);
   // Best-effort frames still in the readers' queues: wait until the counts stop growing.
-  auto counts = counters.snapshot();
+  auto counts = snapshot();
   for (int quiet = 0; quiet < 20 && counts != expected;) {
     std::this_thread::sleep_for(50ms);
-    const auto now = counters.snapshot();
+    const auto now = snapshot();
     quiet = now == counts ? quiet + 1 : 0;
     counts = now;
   }
   std::printf(
-      "replaying a %.0f s recording at %.0fx: %.2f s (%.1f s expected), player CPU %.2f s\n",
-      seconds, rate, play_s, seconds / rate, cpu);
+      "replaying a %.0f s recording at %.0fx, %s: %.2f s (%.1f s expected), player CPU %.2f s\n",
+      seconds, rate,
+      reliable ? "--reliable into reliable keep-all readers"
+               : "recorded QoS into readers with the pipeline's QoS",
+      play_s, seconds / rate, cpu);
   std::uint64_t lost = 0;
+  std::uint64_t lost_reliable = 0;  // on topics whose readers are reliable
   for (const auto& [topic, n] : expected) {
     const std::uint64_t got = counts[topic];
+    const std::uint64_t missing = n > got ? n - got : 0;
     std::printf("  %-26s played %6llu  received %6llu  lost %llu\n", topic.c_str(),
                 static_cast<unsigned long long>(n), static_cast<unsigned long long>(got),
-                static_cast<unsigned long long>(n > got ? n - got : 0));
-    lost += n > got ? n - got : 0;
+                static_cast<unsigned long long>(missing));
+    lost += missing;
+    const bool reliable_reader =
+        reliable || dds::reader_qos(rec::pipeline_topic(topic)->qos).reliability().kind ==
+                        eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS;
+    lost_reliable += reliable_reader ? missing : 0;
   }
-  std::printf("  %s\n", lost == 0 ? "nothing lost" : "SAMPLES WERE LOST");
+  std::printf("  %s\n", lost == 0            ? "nothing lost"
+                        : lost_reliable == 0 ? "best-effort samples were lost (expected: the "
+                                               "readers fell behind and nothing waits for them)"
+                                             : "SAMPLES OF RELIABLE READERS WERE LOST");
   std::filesystem::remove(file);
-  return lost == 0 ? 0 : 1;
+  // Best-effort losses are what the recorded QoS does; a reliable reader must get everything.
+  return lost_reliable == 0 ? 0 : 1;
 }
 
 }  // namespace
@@ -398,7 +493,9 @@ int main(int argc, char** argv) {
       return record(std::stod(flag("--seconds", "20")), flag("--compression", "zstd"));
     }
     if (mode == "replay") {
-      return replay(std::stod(flag("--seconds", "60")), std::stod(flag("--rate", "10")));
+      const bool reliable =
+          std::find(argv + 2, argv + argc, std::string("--reliable")) != argv + argc;
+      return replay(std::stod(flag("--seconds", "60")), std::stod(flag("--rate", "10")), reliable);
     }
     if (mode == "generate" && argc > 2) {
       const auto c = rec::compression_from_string(flag("--compression", "zstd"));
@@ -410,7 +507,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::cerr << "usage: bag_bench record [--seconds S] [--compression zstd|lz4|none]\n"
-               "       bag_bench replay [--seconds S] [--rate R]\n"
+               "       bag_bench replay [--seconds S] [--rate R] [--reliable]\n"
                "       bag_bench generate FILE [--seconds S] [--compression C]\n";
   return 2;
 }

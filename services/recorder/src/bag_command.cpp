@@ -38,8 +38,11 @@ constexpr const char* kUsage =
     "         [--chunk-duration S] [--split-size BYTES] [--split-duration S]\n"
     "         [--duration S] [--count N]\n"
     "  play FILE [--rate R] [--start-offset S] [--loop] [--topics T ...] [--remap A:=B ...]\n"
-    "         [--wait-for-readers N] [--wait-timeout S] [--ack-timeout S]\n"
-    "                                        inject a recording with its timing and QoS\n"
+    "         [--wait-for-readers N] [--wait-timeout S] [--ack-timeout S] [--reliable]\n"
+    "                                        inject a recording with its timing and the QoS it\n"
+    "                                        was recorded with; --reliable: reliable writers that\n"
+    "                                        wait (each write at most --ack-timeout) for reliable\n"
+    "                                        readers to acknowledge, so none loses a sample\n"
     "  info FILE [--json]                    topics, types, counts, time range, size, compression\n"
     "  reindex FILE                          restore the summary of a cut-off recording (exit 1\n"
     "                                        if it still fails check)\n"
@@ -241,6 +244,15 @@ int play(const CommandLine& args) {
   options.wait_for_readers = static_cast<int>(args.count("--wait-for-readers", 0));
   options.wait_timeout_s = args.number("--wait-timeout", options.wait_timeout_s);
   options.ack_timeout_s = args.number("--ack-timeout", options.ack_timeout_s);
+  if (options.wait_timeout_s < 0 || options.ack_timeout_s < 0) {
+    throw UsageError("--wait-timeout and --ack-timeout must not be negative");
+  }
+  options.reliable = args.has("--reliable");
+  if (options.reliable && !(options.ack_timeout_s > 0)) {
+    // Each write may wait this long for acknowledgements: 0 would fail every write that finds
+    // the few unacknowledged samples a paced writer keeps.
+    throw UsageError("--reliable needs a positive --ack-timeout (the longest a write waits)");
+  }
   options.progress = isatty(STDERR_FILENO) == 1;
 
   const recorder::McapReader reader(file);
@@ -255,6 +267,9 @@ int play(const CommandLine& args) {
       recorder::play(reader, participant, options, loop, std::cerr, std::cerr);
   std::cerr << "[info] played " << report.published << " messages"
             << (report.interrupted ? " (interrupted)" : "") << std::endl;
+  if (report.stalled) {
+    std::cerr << "apo bag play: error: " << *report.stalled << std::endl;
+  }
   return report.acknowledged ? 0 : 1;
 }
 
@@ -350,6 +365,12 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   const std::string verb = argv[1];
+  for (int i = 2; i < argc; ++i) {
+    if (std::string(argv[i]) == "-h" || std::string(argv[i]) == "--help") {
+      std::cout << kUsage;  // `apo bag play --help`
+      return 0;
+    }
+  }
   try {
     if (verb == "record") {
       return record(CommandLine(
@@ -362,7 +383,7 @@ int main(int argc, char** argv) {
       return play(CommandLine(argc, argv,
                               {"--rate", "--start-offset", "--remap", "--wait-for-readers",
                                "--wait-timeout", "--ack-timeout"},
-                              {"--topics"}, {"--loop"}));
+                              {"--topics"}, {"--loop", "--reliable"}));
     }
     if (verb == "info") {
       return info(CommandLine(argc, argv, {}, {}, {"--json"}));

@@ -115,6 +115,45 @@ fdds::DataWriterQos replay_writer_qos(const StringMap& metadata, std::string* de
   return q;
 }
 
+fdds::DataWriterQos paced_writer_qos(const fdds::DataWriterQos& recorded, double max_blocking_s,
+                                     std::string* description) {
+  fdds::DataWriterQos q = recorded;
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(max_blocking_s);
+  // Transient local even where the recording is volatile. Fast DDS 2.9's volatile keep-all
+  // writer drops samples from its history as they are acknowledged, and a write waiting for
+  // room then misses it: it waits out max_blocking_time although there is room, or fails at
+  // once when the history emptied. A transient-local one keeps them until a write needs the
+  // room. It still matches volatile readers (who get no history from it); transient-local
+  // readers joining late get the last kPacedWindow samples per instance.
+  q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  q.history().depth = kPacedWindow;  // unused by keep all; kept consistent with the limits
+  const int instances = std::max(q.resource_limits().max_instances, 1);
+  q.resource_limits().max_instances = instances;
+  q.resource_limits().max_samples_per_instance = kPacedWindow;
+  q.resource_limits().max_samples = kPacedWindow * instances;
+  q.resource_limits().allocated_samples = kPacedWindow;
+  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(kPacedHeartbeatS);
+  if (description != nullptr) {
+    *description += " -> reliable, transient_local, keep all (" + std::to_string(kPacedWindow) +
+                    " unacknowledged" + (instances > 1 ? " per instance" : "") + ")";
+  }
+  return q;
+}
+
+fdds::DataReaderQos lossless_reader_qos(dds::QosPreset preset) {
+  fdds::DataReaderQos q = dds::reader_qos(preset);
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  // 0: no limit (the reader is drained by its owner; nothing is refused for want of room).
+  q.resource_limits().max_samples = 0;
+  q.resource_limits().max_instances = 0;
+  q.resource_limits().max_samples_per_instance = 0;
+  q.resource_limits().allocated_samples = 16;
+  return q;
+}
+
 fdds::DataReaderQos recording_reader_qos(dds::QosPreset preset) {
   fdds::DataReaderQos q = dds::reader_qos(preset);
   const int depth = std::max(q.history().depth, kRecordingDepth);

@@ -48,6 +48,26 @@ StringMap channel_metadata(const TopicSpec& topic);
 eprosima::fastdds::dds::DataWriterQos replay_writer_qos(const StringMap& metadata,
                                                         std::string* description = nullptr);
 
+// `apo bag play --reliable`: `recorded` (a channel's replay_writer_qos) made lossless for
+// readers that keep up: reliable, keep all, at most kPacedWindow unacknowledged samples per
+// instance, so a write waits until the matched reliable readers acknowledged the oldest, at
+// most `max_blocking_s` (then write() fails with a timeout); heartbeats every
+// kPacedHeartbeatS so a waiting write is released without the default 3 s heartbeat period.
+// Transient local (see the .cpp: Fast DDS 2.9's volatile keep-all writer can miss the room
+// acknowledgements make; a transient-local writer matches volatile readers too); liveliness
+// and instance limits stay as recorded. A best-effort reader matched to it still receives best
+// effort. `description` (if given) gets " -> reliable, transient_local, keep all (8
+// unacknowledged)" appended.
+eprosima::fastdds::dds::DataWriterQos paced_writer_qos(
+    const eprosima::fastdds::dds::DataWriterQos& recorded, double max_blocking_s,
+    std::string* description = nullptr);
+inline constexpr int kPacedWindow = 8;
+inline constexpr double kPacedHeartbeatS = 0.05;
+
+// A reader that wants everything of a topic of `preset` (benchmarks, tests, tools): reliable,
+// keep all, the preset's durability and liveliness, no sample limits.
+eprosima::fastdds::dds::DataReaderQos lossless_reader_qos(dds::QosPreset preset);
+
 // The recorder's reader QoS for a preset: the preset's, with a history of at least
 // kRecordingDepth samples per instance so a burst waits while a chunk is written.
 eprosima::fastdds::dds::DataReaderQos recording_reader_qos(dds::QosPreset preset);

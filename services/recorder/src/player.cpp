@@ -107,7 +107,10 @@ PlayReport play(const McapReader& reader, dds::Participant& participant, const P
       it->second = raw_type_support(type);
     }
     std::string qos_text;
-    const auto qos = replay_writer_qos(channel.metadata, &qos_text);
+    auto qos = replay_writer_qos(channel.metadata, &qos_text);
+    if (options.reliable) {
+      qos = paced_writer_qos(qos, options.ack_timeout_s, &qos_text);
+    }
     writers[id] = std::make_unique<RawWriter>(participant, topic, it->second, qos);
     played_topics.insert(channel.topic);
     log << "[info] " << channel.topic << (topic != channel.topic ? " -> " + topic : "") << ": "
@@ -168,13 +171,37 @@ PlayReport play(const McapReader& reader, dds::Participant& participant, const P
         return false;
       }
       sample.bytes.assign(m.data.begin(), m.data.end());
-      writers.at(m.channel.id)->write(sample);
+      RawWriter& writer = *writers.at(m.channel.id);
+      // Only a paced writer blocks. A write that fails before its time is up did not add the
+      // sample (Fast DDS can give up early when acknowledgements arrive as it waits): retry.
+      const auto write_deadline = Clock::now() + seconds(options.ack_timeout_s);
+      bool written = writer.write(sample);
+      while (!written && Clock::now() < write_deadline && !loop.stopped()) {
+        written = writer.write(sample);
+      }
+      if (!written && loop.stopped()) {
+        return false;
+      }
+      if (!written) {
+        // Its reliable readers did not acknowledge within the bound. Stop rather than drop the
+        // sample and wait as long again for each of the next ones.
+        char text[320];
+        std::snprintf(
+            text, sizeof(text),
+            ": a write waited %g s (--ack-timeout) for the reliable readers to acknowledge; "
+            "stopped at message %u of the topic, %.3f s into the recording, after %llu messages",
+            options.ack_timeout_s, m.header.sequence,
+            static_cast<double>(m.header.log_time - schedule.first_log_time()) * 1e-9,
+            static_cast<unsigned long long>(report.published));
+        report.stalled = writer.topic() + text;
+        return false;
+      }
       ++report.published;
       bar.update(static_cast<double>(m.header.log_time - schedule.first_log_time()) * 1e-9,
                  report.published);
       return true;
     });
-    if (loop.stopped()) {
+    if (loop.stopped() || report.stalled) {
       break;
     }
     ++report.passes;
@@ -185,6 +212,10 @@ PlayReport play(const McapReader& reader, dds::Participant& participant, const P
   }
   bar.finish();
   report.interrupted = loop.stopped();
+  if (report.stalled) {
+    report.acknowledged = false;
+    return report;  // the readers that stalled it would only stall the wait below as well
+  }
 
   // Reliable readers get everything before the writers go (with them, their history).
   const auto deadline = Clock::now() + seconds(options.ack_timeout_s);

@@ -1,7 +1,8 @@
 #pragma once
 
 // `apo bag play`: injects a recording into a running pipeline with the original timing (scaled
-// by the rate), each channel through a raw writer with the QoS it was recorded with.
+// by the rate), each channel through a raw writer with the QoS it was recorded with, or with
+// --reliable through a reliable writer that waits for its reliable readers' acknowledgements.
 
 #include <cstdint>
 #include <map>
@@ -30,8 +31,14 @@ struct PlayOptions {
   int wait_for_readers = 0;
   // ... at most this long (then fail); then 0.2 s more for the readers to match the writers.
   double wait_timeout_s = 10.0;
-  // After playing, wait this long at most for reliable readers to acknowledge everything.
+  // After playing, wait this long at most for reliable readers to acknowledge everything; with
+  // `reliable`, also the longest one write waits for them.
   double ack_timeout_s = 10.0;
+  // Every played channel's writer reliable, keep all, with a few unacknowledged samples at most
+  // (paced_writer_qos): a write waits until the reliable readers acknowledged, so a reader that
+  // keeps up loses nothing, and playback runs no faster than they read. Off (the default): the
+  // QoS each channel was recorded with, so the pipeline's readers see what they saw live.
+  bool reliable = false;
   // Draw a progress bar on `progress_out`.
   bool progress = false;
 };
@@ -41,6 +48,9 @@ struct PlayReport {
   int passes = 0;  // complete passes through the recording
   bool interrupted = false;
   bool acknowledged = true;  // every reliable reader acknowledged everything in time
+  // With `reliable`: set when a write waited ack_timeout_s in vain and play stopped there
+  // (which topic, which message); nothing after it was published.
+  std::optional<std::string> stalled;
 };
 
 // Plays `reader` through writers on `participant` (which must register only raw types: give

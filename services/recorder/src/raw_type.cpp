@@ -145,11 +145,17 @@ RawWriter::RawWriter(dds::Participant& participant, const std::string& topic,
 
 RawWriter::~RawWriter() { participant_.publisher().delete_datawriter(writer_); }
 
-void RawWriter::write(RawSample& sample) {
-  if (!writer_->write(&sample)) {
-    throw std::runtime_error("Fast DDS refused a sample on " + topic_);
+bool RawWriter::write(RawSample& sample) {
+  const ReturnCode_t code = writer_->write(&sample, fdds::HANDLE_NIL);
+  if (code == ReturnCode_t::RETCODE_TIMEOUT) {
+    return false;
+  }
+  if (code != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("Fast DDS refused a sample on " + topic_ + " (return code " +
+                             std::to_string(code()) + ")");
   }
   participant_.health().count_published();
+  return true;
 }
 
 int RawWriter::matched_readers() const {

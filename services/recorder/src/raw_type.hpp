@@ -101,9 +101,11 @@ class RawWriter {
   RawWriter(RawWriter&&) = delete;
   RawWriter& operator=(RawWriter&&) = delete;
 
-  // @throws std::runtime_error if the middleware refuses the sample (for a keyed type: also if
-  // the bytes do not decode, so no key can be computed).
-  void write(RawSample& sample);
+  // False if the write timed out: a reliable keep-all writer's history stayed full of samples
+  // its reliable readers had not acknowledged for the QoS's max_blocking_time (the sample is
+  // not sent). @throws std::runtime_error if the middleware refuses the sample otherwise (for a
+  // keyed type: also if the bytes do not decode, so no key can be computed).
+  bool write(RawSample& sample);
   int matched_readers() const;
   bool reliable() const { return reliable_; }
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout);

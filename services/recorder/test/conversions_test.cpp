@@ -2,6 +2,8 @@
 
 #include "conversions.hpp"
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "apo/dds/topics.hpp"
@@ -58,6 +60,42 @@ TEST(ConversionsTest, MetadataWithoutAPresetStillGivesItsQos) {
   const fdds::DataWriterQos d = replay_writer_qos({});
   EXPECT_EQ(d.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(d.durability().kind, fdds::VOLATILE_DURABILITY_QOS);
+}
+
+TEST(ConversionsTest, PacedWritersAreReliableKeepAllWithAFewUnacknowledgedSamples) {
+  for (const TopicSpec& t : pipeline_topics()) {
+    std::string text;
+    const fdds::DataWriterQos recorded = replay_writer_qos(channel_metadata(t), &text);
+    const fdds::DataWriterQos q = paced_writer_qos(recorded, 2.5, &text);
+    EXPECT_EQ(q.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS) << t.name;
+    EXPECT_EQ(q.reliability().max_blocking_time, eprosima::fastrtps::Duration_t(2.5)) << t.name;
+    EXPECT_EQ(q.history().kind, fdds::KEEP_ALL_HISTORY_QOS) << t.name;
+    EXPECT_EQ(q.resource_limits().max_samples_per_instance, kPacedWindow) << t.name;
+    EXPECT_EQ(q.resource_limits().max_instances,
+              std::max(recorded.resource_limits().max_instances, 1))
+        << t.name;
+    EXPECT_EQ(q.resource_limits().max_samples, kPacedWindow * q.resource_limits().max_instances);
+    EXPECT_EQ(q.reliable_writer_qos().times.heartbeatPeriod,
+              eprosima::fastrtps::Duration_t(kPacedHeartbeatS));
+    // Transient local matches the readers a volatile writer matches (and more); liveliness
+    // stays as recorded.
+    EXPECT_EQ(q.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS) << t.name;
+    EXPECT_EQ(q.liveliness().kind, recorded.liveliness().kind) << t.name;
+    EXPECT_EQ(q.liveliness().lease_duration, recorded.liveliness().lease_duration) << t.name;
+    EXPECT_NE(text.find(" -> reliable, transient_local, keep all (8 unacknowledged"),
+              std::string::npos)
+        << text;
+  }
+}
+
+TEST(ConversionsTest, LosslessReadersAreReliableKeepAllWithoutLimits) {
+  const fdds::DataReaderQos q = lossless_reader_qos(dds::QosPreset::kSensorData);
+  EXPECT_EQ(q.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(q.history().kind, fdds::KEEP_ALL_HISTORY_QOS);
+  EXPECT_EQ(q.durability().kind, fdds::VOLATILE_DURABILITY_QOS);
+  EXPECT_EQ(q.resource_limits().max_samples, 0);
+  EXPECT_EQ(lossless_reader_qos(dds::QosPreset::kState).durability().kind,
+            fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
 }
 
 TEST(ConversionsTest, RecordingReadersKeepAtLeastTheRecordingDepth) {

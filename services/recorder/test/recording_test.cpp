@@ -1,11 +1,13 @@
 // The DDS side in one process: the recorder takes what typed writers publish and writes it as
 // the wire's CDR with receive and source times and the topics' QoS; chunks reach the disk within
 // chunk_duration_s; files split; the player injects a file with its timing, QoS and remapping;
-// the service node records under its config.
+// --reliable delivers everything to reliable readers; the service node records under its
+// config.
 
 #include "recording.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -23,11 +25,13 @@
 #include "fixtures.hpp"
 #include "node_fixtures.hpp"
 #include "player.hpp"
+#include "raw_type.hpp"
 #include "recorder_node.hpp"
 
 namespace apo::recorder {
 namespace {
 
+namespace fdds = eprosima::fastdds::dds;
 using namespace std::chrono_literals;
 using testing::eventually;
 using testing::TempDir;
@@ -320,6 +324,83 @@ TEST(PlayerTest, StartOffsetTopicsAndLoop) {
   stopper.join();
   EXPECT_TRUE(looped.interrupted);
   EXPECT_GE(looped.passes, 2);
+}
+
+// --reliable into reliable keep-all readers drained slowly: every image and every world
+// arrives, in order, and the log names the QoS. (That the player waits for a reader whose
+// keep-all queue is full is tests/bag's: inside one process Fast DDS 2.9 delivers
+// intraprocess, and a bounded keep-all reader that refused samples did not get them again.)
+TEST(PlayerTest, ReliableDeliversEverythingInOrder) {
+  TempDir dir;
+  constexpr int kCount = 30;
+  write_recording(dir / "rec.mcap", kCount);
+  const McapReader reader(dir / "rec.mcap");
+
+  // Raw readers on a participant of their own (it must register only raw types).
+  dds::Participant sub("player_test_lossless", domain());
+  RawReader images(sub, "apo/camera/image", raw_type_support("apo::msg::Image"),
+                   lossless_reader_qos(dds::QosPreset::kSensorData));
+  RawReader worlds(sub, "apo/world/model", raw_type_support("apo::msg::WorldModel"),
+                   lossless_reader_qos(dds::QosPreset::kState));
+  std::vector<msg::Image> got_images;
+  std::vector<std::uint64_t> got_segments;
+  std::atomic<std::size_t> taken{0};  // images and worlds
+  std::atomic<bool> done{false};
+  std::thread take([&] {
+    RawSample raw;
+    fdds::SampleInfo info;
+    const auto deadline = std::chrono::steady_clock::now() + 30s;
+    while (!done && std::chrono::steady_clock::now() < deadline) {
+      if (images.take(raw, info)) {
+        msg::Image m;
+        EXPECT_TRUE(from_cdr(raw.bytes, m));
+        got_images.push_back(m);
+        ++taken;
+        std::this_thread::sleep_for(5ms);  // a slow reader
+      }
+      while (worlds.take(raw, info)) {
+        msg::WorldModel w;
+        EXPECT_TRUE(from_cdr(raw.bytes, w));
+        got_segments.push_back(w.segment_id());
+        ++taken;
+      }
+      std::this_thread::sleep_for(1ms);
+    }
+  });
+  // Joined however the test ends (a failed assertion or a throw included).
+  const std::unique_ptr<std::thread, void (*)(std::thread*)> joiner(&take, [](std::thread* t) {
+    if (t->joinable()) {
+      t->join();
+    }
+  });
+
+  dds::Participant player("player_test_play", domain());
+  dds::Loop loop;
+  PlayOptions options;
+  options.rate = 1000.0;  // 3 s of recording in 3 ms, were nothing to wait for
+  options.wait_for_readers = 1;
+  options.reliable = true;
+  options.ack_timeout_s = 10.0;
+  std::ostringstream log;
+  const PlayReport report = play(reader, player, options, loop, log, log);
+  EXPECT_EQ(report.published, 2u * kCount);
+  EXPECT_TRUE(report.acknowledged);
+  EXPECT_FALSE(report.stalled.has_value());
+  EXPECT_NE(
+      log.str().find(
+          "sensor_data (best_effort, volatile, depth 4) -> reliable, transient_local, keep all"),
+      std::string::npos)
+      << log.str();
+  const bool all = eventually([&] { return taken >= std::size_t{2} * kCount; }, 30s);
+  done = true;
+  take.join();  // the vectors are this thread's again
+  ASSERT_TRUE(all) << got_images.size() << " images, " << got_segments.size() << " worlds";
+  ASSERT_EQ(got_images.size(), static_cast<std::size_t>(kCount));
+  ASSERT_EQ(got_segments.size(), static_cast<std::size_t>(kCount));
+  for (int i = 1; i <= kCount; ++i) {
+    EXPECT_TRUE(got_images[i - 1] == image(i)) << i;
+    EXPECT_EQ(got_segments[i - 1], static_cast<std::uint64_t>(i));
+  }
 }
 
 TEST(RecorderNodeTest, RecordsUnderItsConfigAndRefusesABadOne) {

@@ -39,7 +39,7 @@ using Clock = std::chrono::steady_clock;
 
 constexpr const char* kUsage =
     "usage: apo demo [SCENARIO] [--recognizer pcl|ppf] [--summary FILE] [--timeout S]\n"
-    "                [--time-scale X] [--launch FILE] [--restart POLICY] [--keep]\n"
+    "                [--time-scale X] [--repeat N] [--launch FILE] [--restart POLICY] [--keep]\n"
     "                [--verbose]\n"
     "                [--domain N] [--profile FILE]\n"
     "Runs a demonstration scenario (default: paper, the castle onto the table, the block onto\n"
@@ -47,12 +47,13 @@ constexpr const char* kUsage =
     "the five stages as separate processes on DDS domain N. Prints each task when its execution\n"
     "result is in (a task whose transition failed at once); exits 0 only if every task was\n"
     "recognized and verified.\n"
-    "  SCENARIO         a name from deploy/scenarios (paper, corner, slot, bridge, channel_a..d)\n"
-    "                   or a scenario file\n"
+    "  SCENARIO         a name from deploy/scenarios (paper, corner, slot, bridge, channel_a..d,\n"
+    "                   soak) or a scenario file\n"
     "  --recognizer R   pcl (default) or ppf\n"
     "  --summary FILE   write the JSON summary here (format: services/cli/README.md)\n"
     "  --timeout S      give up after S seconds (default: the scenario's length + 60 s)\n"
     "  --time-scale X   play the scenario X times faster than real time (default 1)\n"
+    "  --repeat N       play the scenario's loop N times (a cyclic scenario, e.g. soak)\n"
     "  --launch FILE    the launch file (default deploy/launch/pipeline.json)\n"
     "  --restart P      never (default: a stage that ends fails the demo), on-failure or\n"
     "                   always: the launcher restarts a stage that ends, and it recovers its\n"
@@ -227,9 +228,9 @@ class DemoRun {
   void read_truth() {
     try {
       Truth truth = load_truth(setup_.truth_file);
-      if (truth.tasks.size() != setup_.scenario.tasks.size()) {
+      if (truth.tasks.size() != setup_.task_count()) {
         fail("the ground truth has " + std::to_string(truth.tasks.size()) +
-                 " tasks, the scenario " + std::to_string(setup_.scenario.tasks.size()),
+                 " tasks, the scenario " + std::to_string(setup_.task_count()),
              "");
       }
       tracker_.set_truth(std::move(truth));
@@ -283,10 +284,10 @@ struct Options {
 };
 
 Options parse_options(int argc, char** argv) {
-  const Args args(
-      argc, argv,
-      {"--recognizer", "--summary", "--timeout", "--time-scale", "--launch", "--restart"},
-      {"--keep", "--verbose"});
+  const Args args(argc, argv,
+                  {"--recognizer", "--summary", "--timeout", "--time-scale", "--repeat", "--launch",
+                   "--restart"},
+                  {"--keep", "--verbose"});
   Options o;
   o.dds = args.dds();
   if (args.positional().size() > 1) {
@@ -305,6 +306,13 @@ Options parse_options(int argc, char** argv) {
   o.setup.time_scale = args.number("--time-scale", 1.0);
   if (!(o.setup.time_scale > 0.0 && o.setup.time_scale <= 100.0)) {
     throw UsageError("--time-scale: expected a number in (0, 100]");
+  }
+  if (args.has("--repeat")) {
+    const double repeat = args.number("--repeat", 1.0);
+    if (!(repeat >= 1.0 && repeat <= 100000.0 && std::floor(repeat) == repeat)) {
+      throw UsageError("--repeat: expected a whole number from 1 to 100000");
+    }
+    o.setup.repeat = static_cast<int>(repeat);
   }
   if (args.has("--timeout")) {
     o.timeout_s = args.number("--timeout", 0.0);
@@ -375,8 +383,13 @@ int demo_command(int argc, char** argv) {
   }
   const double timeout_s =
       options.timeout_s.value_or(60.0 + setup.scenario_duration_s / options.setup.time_scale);
-  std::cout << "apo demo: scenario '" << setup.scenario.name << "', " << setup.scenario.tasks.size()
-            << " tasks, " << seconds(setup.scenario_duration_s) << " s of demonstration";
+  std::cout << "apo demo: scenario '" << setup.scenario.name << "', " << setup.task_count()
+            << " tasks";
+  if (setup.playback.passes > 1) {
+    std::cout << " (tasks " << setup.playback.loop_first_task + 1 << "–"
+              << setup.playback.scenario_tasks << " played " << setup.playback.passes << " times)";
+  }
+  std::cout << ", " << seconds(setup.scenario_duration_s) << " s of demonstration";
   if (options.setup.time_scale != 1.0) {
     std::cout << " played at " << options.setup.time_scale << "x";
   }
@@ -458,7 +471,7 @@ int demo_command(int argc, char** argv) {
       } else if (!finished && !run.failed()) {
         run.fail("timed out after " + seconds(timeout_s) + " s with " +
                      std::to_string(tracker.done_count()) + " of " +
-                     std::to_string(setup.scenario.tasks.size()) + " tasks done",
+                     std::to_string(setup.task_count()) + " tasks done",
                  "");
         // Where each unfinished task got stuck, and what the stages say about themselves.
         for (const std::string& line : tracker.stuck_report()) {
@@ -484,10 +497,11 @@ int demo_command(int argc, char** argv) {
         {"recognizer", options.setup.recognizer},
         {"domain_id", options.setup.domain_id},
         {"time_scale", options.setup.time_scale},
+        {"repeat", options.setup.repeat},
         {"ok", ok},
         {"error", run.error() ? nlohmann::json(*run.error()) : nlohmann::json()},
         {"interrupted", interrupted},
-        {"tasks_expected", setup.scenario.tasks.size()},
+        {"tasks_expected", setup.task_count()},
         {"tasks_done", tracker.done_count()},
         {"tasks_ok", tracker.ok_count()},
         {"extra_segments", tracker.extra_segments()},
@@ -517,7 +531,7 @@ int demo_command(int argc, char** argv) {
   if (options.summary_file && !write_summary(*options.summary_file, summary)) {
     exit_code = kExitFailed;
   }
-  std::cout << "apo demo: " << tracker.ok_count() << " of " << setup.scenario.tasks.size()
+  std::cout << "apo demo: " << tracker.ok_count() << " of " << setup.task_count()
             << " tasks recognized and verified";
   const std::vector<std::string> models = tracker.task_models();
   if (!models.empty()) {

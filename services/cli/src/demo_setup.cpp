@@ -56,14 +56,6 @@ void absolutize_paths(nlohmann::json& j, const fs::path& config_directory) {
   }
 }
 
-double scenario_duration_s(const sensor_sim::Scenario& s) {
-  double t = s.end_s;
-  for (const sensor_sim::ScenarioTask& task : s.tasks) {
-    t += task.timing.pause_s + task.timing.active_s();
-  }
-  return t;
-}
-
 std::string file_name(const std::string& service) {
   std::string name;
   for (const char c : service) {
@@ -116,6 +108,13 @@ void adapt_service(launch::ServiceSpec& spec, const DemoSetupOptions& options, D
     setup.simulator_service = spec.name;
     config["scenario"] = setup.scenario_file.string();
     config["time_scale"] = options.time_scale;
+    config["repeat"] = options.repeat;
+    const nlohmann::json* rate =
+        config.contains("frame_rate_hz") ? &config["frame_rate_hz"] : nullptr;
+    setup.playback = sensor_sim::make_playback(
+        setup.scenario, rate != nullptr && rate->is_number() ? rate->get<double>() : 30.0,
+        options.repeat);
+    setup.scenario_duration_s = setup.playback.duration_s;
     config.erase("ground_truth_file");  // --ground-truth below
     spec.command.insert(spec.command.end(), {"--ground-truth", setup.truth_file.string()});
   }
@@ -174,7 +173,12 @@ DemoSetup prepare_demo(const DemoSetupOptions& options) {
   DemoSetup setup;
   setup.scenario_file = resolve_scenario(options.scenario, deploy);
   setup.scenario = sensor_sim::load_scenario(setup.scenario_file);
-  setup.scenario_duration_s = scenario_duration_s(setup.scenario);
+  if (options.repeat > 1) {
+    if (const auto problem = sensor_sim::first_not_returning(setup.scenario)) {
+      throw std::invalid_argument("--repeat: scenario '" + setup.scenario.name +
+                                  "' cannot repeat: " + *problem);
+    }
+  }
 
   environment["APO_DOMAIN_ID"] = std::to_string(options.domain_id);
   environment["APO_RECOGNIZER"] = options.recognizer;

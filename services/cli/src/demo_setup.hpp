@@ -5,8 +5,8 @@
 //  - every service whose config (--config FILE) has a "workcell" or "model_directory" key gets a
 //    copy of it in the run directory naming the scenario's workcell and model directory (the
 //    shipped scenarios use two workcells), with every other relative path made absolute;
-//  - the simulator's copy plays the scenario at the requested time scale, and it writes its
-//    ground truth into the run directory (--ground-truth);
+//  - the simulator's copy plays the scenario at the requested time scale, its loop as many times
+//    as asked (--repeat), and it writes its ground truth into the run directory (--ground-truth);
 //  - no service is restarted: a stage that ends is an error of the demo.
 
 #include <filesystem>
@@ -16,6 +16,7 @@
 
 #include "apo/launch/launch_file.hpp"
 #include "apo/sensor_sim/scenario.hpp"
+#include "apo/sensor_sim/simulator.hpp"
 
 namespace apo::cli {
 
@@ -25,6 +26,8 @@ struct DemoSetupOptions {
   int domain_id = 0;
   std::string profile_file;  ///< empty: the launch file's default (the loopback profile)
   double time_scale = 1.0;
+  /// How many times the scenario's loop is played (`--repeat`; > 1 needs a cyclic scenario).
+  int repeat = 1;
   std::filesystem::path launch_file;  ///< empty: launch/pipeline.json of deploy_directory()
   /// The stages' restart policy (`--restart`); never by default, so that a crash fails the demo.
   launch::RestartPolicy restart = launch::RestartPolicy::kNever;
@@ -38,8 +41,12 @@ struct DemoSetup {
   std::filesystem::path log_file;
   launch::LaunchFile launch;
   std::string simulator_service;  ///< the name of the apo-sensor-sim service
-  /// Simulated length of the scenario [s]: every task's phases plus the quiet end.
+  /// The scenario's tasks in time, with its loop repeated (at the simulator's frame rate).
+  sensor_sim::Playback playback;
+  /// Simulated length of the play [s]: every task's phases (of every pass) plus the quiet end.
   double scenario_duration_s = 0.0;
+  /// The tasks of every pass.
+  std::size_t task_count() const { return playback.task_count(); }
 };
 
 /// Where the launch files and scenarios are: `<prefix>/share/apo` for an installed `apo`
@@ -55,9 +62,10 @@ std::filesystem::path resolve_scenario(const std::string& name_or_path,
 
 /// Loads the scenario and the launch file and writes the adapted configs into a new run
 /// directory (under $TMPDIR, else /tmp).
-/// @throws std::invalid_argument for an unknown scenario, recognizer or a launch file without
-/// apo-sensor-sim; ParamError for an invalid scenario or config; launch::LaunchFileError for a
-/// malformed launch file or a program that cannot be found; std::runtime_error otherwise.
+/// @throws std::invalid_argument for an unknown scenario, recognizer, a repeat of a scenario that
+/// is not cyclic or a launch file without apo-sensor-sim; ParamError for an invalid scenario or
+/// config; launch::LaunchFileError for a malformed launch file or a program that cannot be found;
+/// std::runtime_error otherwise.
 DemoSetup prepare_demo(const DemoSetupOptions& options);
 
 }  // namespace apo::cli

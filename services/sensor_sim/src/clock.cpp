@@ -7,7 +7,7 @@ namespace apo::sensor_sim {
 
 bool ScenarioClock::same_play(const ScenarioClock& o) const {
   return scenario == o.scenario && frame_rate_hz == o.frame_rate_hz && time_scale == o.time_scale &&
-         seed == o.seed;
+         seed == o.seed && repeat == o.repeat;
 }
 
 double ScenarioClock::capture_time_s(std::uint64_t stamp_ns, double latest_s) const {
@@ -19,10 +19,14 @@ double ScenarioClock::capture_time_s(std::uint64_t stamp_ns, double latest_s) co
 }
 
 nlohmann::json clock_to_json(const ScenarioClock& c) {
-  return {
-      {"format", "apo-sensor-sim/1"}, {"scenario", c.scenario}, {"frame_rate_hz", c.frame_rate_hz},
-      {"time_scale", c.time_scale},   {"seed", c.seed},         {"start_ns", c.start_ns},
-      {"next_frame", c.next_frame}};
+  return {{"format", "apo-sensor-sim/1"},
+          {"scenario", c.scenario},
+          {"frame_rate_hz", c.frame_rate_hz},
+          {"time_scale", c.time_scale},
+          {"seed", c.seed},
+          {"repeat", c.repeat},
+          {"start_ns", c.start_ns},
+          {"next_frame", c.next_frame}};
 }
 
 ScenarioClock clock_from_json(const nlohmann::json& j) {
@@ -48,6 +52,11 @@ ScenarioClock clock_from_json(const nlohmann::json& j) {
   c.seed = j["seed"];
   c.start_ns = j["start_ns"];
   c.next_frame = j["next_frame"];
+  if (j.contains("repeat")) {
+    need("repeat", j["repeat"].is_number_integer() && j["repeat"].get<std::int64_t>() >= 1 &&
+                       j["repeat"].get<std::int64_t>() <= 1000000);
+    c.repeat = static_cast<int>(j["repeat"].get<std::int64_t>());
+  }
   if (!(c.frame_rate_hz > 0.0) || !(c.time_scale > 0.0)) {
     throw std::invalid_argument("sensor-sim state: frame_rate_hz and time_scale must be positive");
   }

@@ -113,6 +113,9 @@ SensorSimParams params_from_json(const nlohmann::json& json, const std::string& 
     r.fail("time_scale", "must be in (0, 1000]");
   }
   r.read("seed", p.seed);
+  if (r.read("repeat", p.repeat) && !(p.repeat >= 1 && p.repeat <= SensorSimParams::kMaxRepeat)) {
+    r.fail("repeat", "must be from 1 to " + std::to_string(SensorSimParams::kMaxRepeat));
+  }
   ParamReader lighting = r.object("lighting");
   read_lighting_params(lighting, p.lighting);
   ParamReader noise = r.object("range_noise");

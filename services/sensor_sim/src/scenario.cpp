@@ -272,8 +272,49 @@ Scenario scenario_from_json(const nlohmann::json& json, const std::string& sourc
     placed[task.instance_id].second = task.X_WO_goal;
     s.tasks.push_back(std::move(task));
   }
+  int loop_from_task = 1;
+  if (r.read("loop_from_task", loop_from_task)) {
+    if (loop_from_task < 1 || static_cast<std::size_t>(loop_from_task) > s.tasks.size()) {
+      r.fail("loop_from_task", "must be a task number from 1 to " + std::to_string(s.tasks.size()));
+    }
+    s.loop_first_task = static_cast<std::size_t>(loop_from_task - 1);
+    if (const auto problem = first_not_returning(s)) {
+      r.fail("loop_from_task", "the loop is not cyclic: " + *problem);
+    }
+  }
   r.finish();
   return s;
+}
+
+std::optional<std::string> first_not_returning(const Scenario& s, const LoopTolerance& tolerance) {
+  // The movable objects' poses as the tasks move them: at the loop's start and at the end.
+  std::vector<Pose> at_loop;
+  std::vector<Pose> at_end;
+  for (const PlacedObject& o : s.workcell.start_objects) {
+    at_end.push_back(o.X_WO);
+  }
+  for (std::size_t i = 0; i <= s.tasks.size(); ++i) {
+    if (i == s.loop_first_task) {
+      at_loop = at_end;
+    }
+    if (i == s.tasks.size()) {
+      break;
+    }
+    for (std::size_t j = 0; j < s.workcell.start_objects.size(); ++j) {
+      if (s.workcell.start_objects[j].instance_id == s.tasks[i].instance_id) {
+        at_end[j] = s.tasks[i].X_WO_goal;
+      }
+    }
+  }
+  for (std::size_t j = 0; j < at_end.size(); ++j) {
+    const PoseError e = pose_error(at_end[j], at_loop[j]);
+    if (e.translation_m > tolerance.position_m || e.rotation_rad > tolerance.orientation_rad) {
+      return "'" + s.workcell.start_objects[j].instance_id +
+             "' does not return to its pose before task " + std::to_string(s.loop_first_task + 1) +
+             " (it ends " + fmt(e.translation_m) + " m, " + fmt(e.rotation_rad) + " rad from it)";
+    }
+  }
+  return std::nullopt;
 }
 
 Scenario load_scenario(const std::filesystem::path& file, const PlacementTolerances& tolerances) {

@@ -29,7 +29,8 @@ Simulator make_simulator(const SensorSimParams& p) {
   return Simulator(load_scenario(p.scenario_file), {.frame_rate_hz = p.frame_rate_hz,
                                                     .lighting = p.lighting,
                                                     .range_noise = p.range_noise,
-                                                    .seed = p.seed});
+                                                    .seed = p.seed,
+                                                    .repeat = p.repeat});
 }
 
 }  // namespace
@@ -50,6 +51,11 @@ SensorSimNode::SensorSimNode(dds::ServiceContext& ctx, SensorSimParams params)
     write_ground_truth(simulator_.ground_truth(), params_.ground_truth_file);
     std::cerr << "[info] sensor-sim: ground truth of '" << simulator_.scenario().name
               << "' written to " << params_.ground_truth_file.string() << '\n';
+  }
+  if (const Playback& play = simulator_.playback(); play.passes > 1) {
+    std::cerr << "[info] sensor-sim: '" << simulator_.scenario().name << "' plays tasks "
+              << play.loop_first_task + 1 << " to " << play.scenario_tasks << " " << play.passes
+              << " times: " << play.task_count() << " tasks, " << simulator_.duration_s() << " s\n";
   }
   if (const auto directory = state_directory()) {
     state_file_.emplace(*directory / "sensor-sim.state");
@@ -81,6 +87,7 @@ ScenarioClock SensorSimNode::clock() const {
           .frame_rate_hz = params_.frame_rate_hz,
           .time_scale = params_.time_scale,
           .seed = params_.seed,
+          .repeat = params_.repeat,
           .start_ns = start_ns_,
           .next_frame = next_frame_};
 }

@@ -83,10 +83,54 @@ std::vector<Eigen::Vector3d> without_repeats(const std::vector<Eigen::Vector3d>&
 
 }  // namespace
 
+Playback make_playback(const Scenario& scenario, double frame_rate_hz, int passes) {
+  if (!(frame_rate_hz > 0.0) || !std::isfinite(frame_rate_hz)) {
+    throw std::invalid_argument("frame rate must be positive");
+  }
+  if (passes < 1) {
+    throw std::invalid_argument("the number of passes must be at least 1");
+  }
+  if (passes > 1) {
+    if (const auto problem = first_not_returning(scenario)) {
+      throw std::invalid_argument("scenario '" + scenario.name + "' cannot repeat: " + *problem);
+    }
+  }
+  Playback p;
+  p.passes = passes;
+  p.scenario_tasks = scenario.tasks.size();
+  p.loop_first_task = std::min(scenario.loop_first_task, scenario.tasks.size());
+  double t = 0.0;
+  for (std::size_t i = 0; i < scenario.tasks.size(); ++i) {
+    if (i == p.loop_first_task) {
+      p.loop_start_s = t;
+    }
+    t += scenario.tasks[i].timing.pause_s + scenario.tasks[i].timing.active_s();
+  }
+  // Whole frames, so that every pass sees the same frames of its tasks.
+  p.period_frames =
+      static_cast<std::uint64_t>(std::ceil((t - p.loop_start_s) * frame_rate_hz - 1e-9));
+  p.period_s = static_cast<double>(p.period_frames) / frame_rate_hz;
+  p.duration_s = t + (passes - 1) * p.period_s + scenario.end_s;
+  return p;
+}
+
+int Playback::pass_at(double t_s) const {
+  if (passes == 1 || !(period_s > 0.0) || t_s < loop_start_s + period_s) {
+    return 0;
+  }
+  const double pass = std::floor((t_s - loop_start_s) / period_s);
+  return pass >= passes - 1 ? passes - 1 : static_cast<int>(pass);
+}
+
+std::uint64_t Playback::segment_id(int pass, std::size_t task) const {
+  return task + 1 + static_cast<std::uint64_t>(pass) * loop_tasks();
+}
+
 nlohmann::json ground_truth_to_json(const GroundTruth& truth) {
   nlohmann::json tasks = nlohmann::json::array();
   for (const TaskTruth& t : truth.tasks) {
     tasks.push_back({{"segment_id", t.segment_id},
+                     {"pass", t.pass},
                      {"instance_id", t.instance_id},
                      {"model_id", t.model_id},
                      {"X_WO_pre", pose_to_json(t.X_WO_pre)},
@@ -105,6 +149,8 @@ nlohmann::json ground_truth_to_json(const GroundTruth& truth) {
           {"frame_rate_hz", truth.frame_rate_hz},
           {"frame_count", truth.frame_count},
           {"duration_s", truth.duration_s},
+          {"passes", truth.passes},
+          {"loop_from_task", truth.loop_first_task + 1},
           {"tasks", tasks},
           {"initial_world", world_model_to_json(truth.initial_world)},
           {"final_world", world_model_to_json(truth.final_world)}};
@@ -157,7 +203,8 @@ Simulator::Simulator(Scenario scenario, SimulatorParams params)
     poses[static_cast<std::size_t>(index)] = task.X_WO_goal;
     settled_.push_back(poses);
   }
-  duration_s_ = t + scenario_.end_s;
+  playback_ = make_playback(scenario_, params_.frame_rate_hz, params_.repeat);
+  duration_s_ = playback_.duration_s;
 }
 
 std::uint64_t Simulator::frame_count() const {
@@ -259,11 +306,22 @@ DynamicScene Simulator::dynamic_scene(std::size_t task, double t_s) const {
 }
 
 DynamicScene Simulator::dynamic_at(double t_s) const {
+  t_s = local_time_s(t_s);
   const int task = task_at(t_s);
   return task < 0 ? DynamicScene{} : dynamic_scene(static_cast<std::size_t>(task), t_s);
 }
 
+double Simulator::local_time_s(double t_s) const {
+  return t_s - playback_.pass_at(t_s) * playback_.period_s;
+}
+
 WorldModel Simulator::world_at(double t_s) const {
+  WorldModel world = local_world_at(local_time_s(t_s));
+  world.segment_id += static_cast<std::uint64_t>(playback_.pass_at(t_s)) * playback_.loop_tasks();
+  return world;
+}
+
+WorldModel Simulator::local_world_at(double t_s) const {
   const int task = task_at(t_s);
   std::size_t done = 0;
   while (done < times_.size() && times_[done].end_s <= t_s) {
@@ -306,9 +364,13 @@ const StaticLayer& Simulator::static_layer(int version) {
 }
 
 int Simulator::render_frame(std::uint64_t frame_index, std::uint8_t* out, std::size_t step) {
-  const double t = frame_time_s(frame_index);
+  // The scene as in the same frame of the first pass; lighting and noise go on in time.
+  const std::uint64_t pass =
+      static_cast<std::uint64_t>(playback_.pass_at(frame_time_s(frame_index)));
+  const double t = frame_time_s(frame_index - pass * playback_.period_frames);
   const int task = task_at(t);
-  const FrameSpec spec{.time_s = t, .frame_index = frame_index, .seed = params_.seed};
+  const FrameSpec spec{
+      .time_s = frame_time_s(frame_index), .frame_index = frame_index, .seed = params_.seed};
   if (task >= 0) {
     const auto i = static_cast<std::size_t>(task);
     return camera_.render(static_layer(layer_version(i, t)), dynamic_scene(i, t), spec, out, step);
@@ -363,6 +425,25 @@ GroundTruth Simulator::ground_truth() {
       }
     }
     truth.tasks.push_back(std::move(t));
+  }
+  // Later passes: the loop's tasks of the first, shifted by whole periods.
+  truth.passes = playback_.passes;
+  truth.loop_first_task = playback_.loop_first_task;
+  for (int pass = 1; pass < playback_.passes; ++pass) {
+    const double shift_s = pass * playback_.period_s;
+    const std::uint64_t shift_frames = static_cast<std::uint64_t>(pass) * playback_.period_frames;
+    for (std::size_t i = playback_.loop_first_task; i < scenario_.tasks.size(); ++i) {
+      TaskTruth t = truth.tasks[i];
+      t.segment_id = playback_.segment_id(pass, i);
+      t.pass = pass + 1;
+      for (double* time : {&t.times.start_s, &t.times.reach_end_s, &t.times.carry_end_s,
+                           &t.times.place_end_s, &t.times.end_s}) {
+        *time += shift_s;
+      }
+      t.first_frame += shift_frames;
+      t.last_frame += shift_frames;
+      truth.tasks.push_back(std::move(t));
+    }
   }
   truth.initial_world = world_at(0.0);
   truth.initial_world.segment_id = 1;

@@ -35,7 +35,16 @@ TEST(ScenarioClockTest, JsonRoundTripAndSamePlay) {
   other = c;
   other.time_scale = 1.0;
   EXPECT_FALSE(other.same_play(c));
+  other = c;
+  other.repeat = 3;  // another number of passes is another play
+  EXPECT_FALSE(other.same_play(c));
+  EXPECT_EQ(clock_from_json(clock_to_json(other)).repeat, 3);
   nlohmann::json j = clock_to_json(c);
+  j.erase("repeat");  // a state written before repeats existed: one pass
+  EXPECT_EQ(clock_from_json(j).repeat, 1);
+  j["repeat"] = 0;
+  EXPECT_THROW(clock_from_json(j), std::invalid_argument);
+  j = clock_to_json(c);
   j.erase("start_ns");
   EXPECT_THROW(clock_from_json(j), std::invalid_argument);
   j = clock_to_json(c);

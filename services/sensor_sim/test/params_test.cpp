@@ -26,6 +26,7 @@ TEST(SensorSimParamsTest, DefaultsWithoutKeys) {
   EXPECT_EQ(p.frame_rate_hz, 30.0);
   EXPECT_EQ(p.time_scale, 1.0);
   EXPECT_TRUE(p.ground_truth_file.empty());
+  EXPECT_EQ(p.repeat, 1);
   EXPECT_EQ(p.range_noise.axial_a_m, NoiseParams{}.axial_a_m);
 }
 
@@ -35,6 +36,7 @@ TEST(SensorSimParamsTest, ReadsEveryKey) {
       {"frame_rate_hz", 15.0},
       {"time_scale", 4.0},
       {"seed", 99},
+      {"repeat", 40},
       {"ground_truth_file", "truth.json"},
       {"lighting",
        {{"ambient", 0.2}, {"flicker_amplitude", 0.05}, {"light_direction_W", {0, 0, 1}}}},
@@ -45,6 +47,7 @@ TEST(SensorSimParamsTest, ReadsEveryKey) {
   EXPECT_EQ(p.frame_rate_hz, 15.0);
   EXPECT_EQ(p.time_scale, 4.0);
   EXPECT_EQ(p.seed, 99U);
+  EXPECT_EQ(p.repeat, 40);
   EXPECT_EQ(p.lighting.ambient, 0.2);
   EXPECT_EQ(p.lighting.flicker_amplitude, 0.05);
   EXPECT_EQ(p.range_noise.edge_band_px, 2);
@@ -56,6 +59,11 @@ TEST(SensorSimParamsTest, RejectsBadKeysAndValues) {
   EXPECT_THAT(error_of({{"framerate", 30}}), HasSubstr("unknown key \"framerate\""));
   EXPECT_THAT(error_of({{"frame_rate_hz", "fast"}}), HasSubstr("expected number"));
   EXPECT_THAT(error_of({{"time_scale", 0}}), HasSubstr("key \"time_scale\": must be in (0, 1000]"));
+  for (const int repeat : {0, 100001}) {
+    EXPECT_THAT(error_of({{"repeat", repeat}}),
+                HasSubstr("key \"repeat\": must be from 1 to 100000"));
+  }
+  EXPECT_THAT(error_of({{"repeat", 1.5}}), HasSubstr("\"repeat\""));
   EXPECT_THAT(error_of({{"scenario", ""}}), HasSubstr("key \"scenario\": must not be empty"));
   EXPECT_THAT(error_of({{"lighting", {{"ambient", 2.0}}}}),
               HasSubstr("key \"lighting.ambient\": must be in [0, 1]"));

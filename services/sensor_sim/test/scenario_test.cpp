@@ -80,7 +80,7 @@ TEST(ScenarioTest, ShippedScenariosLoad) {
       EXPECT_FALSE(t.grasp_id.empty());
     }
   }
-  EXPECT_EQ(count, 9);
+  EXPECT_EQ(count, 10);
 }
 
 // The paper's demonstration with physically right goals: the castle stands on the table, the
@@ -193,6 +193,55 @@ TEST(ScenarioTest, BadValuesAreErrors) {
   EXPECT_THAT(error_of(j), HasSubstr("\"workcell\""));
   EXPECT_THAT(thrown_message([] { load_scenario("/nonexistent/scenario.json"); }),
               HasSubstr("/nonexistent/scenario.json"));
+}
+
+// The soak scenario as JSON to modify (its workcell named absolutely).
+nlohmann::json soak_json() {
+  nlohmann::json j = load_json_file(scenario_file("soak"));
+  j["workcell"] = (deploy_dir() / "workcells" / "paper.json").string();
+  return j;
+}
+
+// soak.json sets the scene up with tasks 1 and 2 and loops over tasks 3 and 4, which bring the
+// block back to where it was: it can repeat; the paper's tasks cannot (nothing comes back).
+TEST(ScenarioTest, LoopFromTask) {
+  const Scenario soak = load_scenario(scenario_file("soak"));
+  ASSERT_EQ(soak.tasks.size(), 4U);
+  EXPECT_EQ(soak.loop_first_task, 2U);
+  EXPECT_EQ(first_not_returning(soak), std::nullopt);
+  const Scenario paper = load_scenario(scenario_file("paper"));
+  EXPECT_EQ(paper.loop_first_task, 0U);
+  EXPECT_EQ(first_not_returning(paper),
+            "'castle-1' does not return to its pose before task 1 (it ends 0.687314 m, 0 rad "
+            "from it)");
+  // The whole soak scenario is not a loop: the castle and the block came from the warehouse.
+  Scenario whole = load_scenario(scenario_file("soak"));
+  whole.loop_first_task = 0;
+  EXPECT_THAT(first_not_returning(whole).value_or(""), HasSubstr("'castle-1' does not return"));
+}
+
+TEST(ScenarioTest, LoopThatDoesNotReturnIsAnError) {
+  nlohmann::json j = soak_json();
+  j["tasks"][3]["goal"]["position"] = {0.14, 0.1, 0.02};  // 1 cm beside where it was
+  EXPECT_THAT(error_of(j),
+              HasSubstr("test.json: key \"loop_from_task\": the loop is not cyclic: 'block-1' "
+                        "does not return to its pose before task 3 (it ends 0.01 m, 0 rad from "
+                        "it)"));
+  j = soak_json();
+  j["tasks"][3]["goal"]["rpy_rad"] = {0.0, 0.0, 0.5 * testing::kPi};  // turned a quarter
+  EXPECT_THAT(error_of(j), HasSubstr("'block-1' does not return to its pose before task 3"));
+  j = soak_json();
+  j["tasks"][3]["goal"]["position"] = {0.130004, 0.1, 0.02};  // 4 um: within the tolerance
+  EXPECT_EQ(parse(j).loop_first_task, 2U);
+  for (const int bad : {0, 5}) {
+    j = soak_json();
+    j["loop_from_task"] = bad;
+    EXPECT_THAT(error_of(j),
+                HasSubstr("key \"loop_from_task\": must be a task number from 1 to 4"));
+  }
+  j = soak_json();
+  j["loop_from_task"] = 1;  // the castle never goes back to the warehouse table
+  EXPECT_THAT(error_of(j), HasSubstr("'castle-1' does not return to its pose before task 1"));
 }
 
 // overlap_depth: positive when interpenetrating, zero when touching, minus the gap when apart,

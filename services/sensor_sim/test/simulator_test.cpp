@@ -148,6 +148,115 @@ TEST(SimulatorTest, GroundTruthFile) {
                std::runtime_error);
 }
 
+Simulator soak_simulator(int repeat, const nlohmann::json& timing = nullptr) {
+  nlohmann::json j = load_json_file(scenario_file("soak"));
+  if (!timing.is_null()) {
+    j["timing"] = timing;
+  }
+  const std::filesystem::path folder = scenario_file("soak").parent_path();
+  return Simulator(scenario_from_json(j, "soak.json", folder), {.repeat = repeat});
+}
+
+// soak played 3 times: tasks 1-4, then 3-4 twice more, a whole number of frames apart. Segment
+// ids and frames go on; each later task shows what its task of the first pass showed.
+TEST(SimulatorTest, RepeatedPlay) {
+  Simulator sim = soak_simulator(3);
+  const Playback& play = sim.playback();
+  EXPECT_EQ(play.passes, 3);
+  EXPECT_EQ(play.loop_first_task, 2U);
+  EXPECT_EQ(play.task_count(), 8U);
+  EXPECT_DOUBLE_EQ(play.loop_start_s, 2 * 7.3);
+  EXPECT_EQ(play.period_frames, 438U);  // 2 x 7.3 s at 30 frames/s
+  EXPECT_DOUBLE_EQ(sim.duration_s(), 4 * 7.3 + 2 * 14.6 + 3.0);
+  EXPECT_EQ(sim.frame_count(), static_cast<std::uint64_t>(std::floor(sim.duration_s() * 30)) + 1);
+
+  const GroundTruth truth = sim.ground_truth();
+  EXPECT_EQ(truth.passes, 3);
+  ASSERT_EQ(truth.tasks.size(), 8U);
+  const std::vector<int> passes = {1, 1, 1, 1, 2, 2, 3, 3};
+  std::vector<std::uint8_t> frame(std::size_t{640} * 480);
+  for (std::size_t i = 0; i < truth.tasks.size(); ++i) {
+    const TaskTruth& t = truth.tasks[i];
+    EXPECT_EQ(t.segment_id, i + 1);
+    EXPECT_EQ(t.pass, passes[i]);
+    EXPECT_EQ(t.instance_id, i == 0 ? "castle-1" : "block-1");
+    EXPECT_TRUE(t.visible);
+    if (i < 4) {
+      continue;
+    }
+    // Task 5 is task 3 again, one period later; 6 is 4; 7 is 3 ...
+    const TaskTruth& first = truth.tasks[2 + (i % 2)];
+    const std::uint64_t shift = (static_cast<std::uint64_t>(t.pass) - 1) * 438;
+    EXPECT_EQ(t.first_frame, first.first_frame + shift);
+    EXPECT_EQ(t.last_frame, first.last_frame + shift);
+    EXPECT_NEAR(t.times.start_s, first.times.start_s + (t.pass - 1) * 14.6, 1e-9);
+    EXPECT_TRUE(t.X_WO_pre.isApprox(first.X_WO_pre));
+    EXPECT_TRUE(t.X_WO_post.isApprox(first.X_WO_post));
+    EXPECT_EQ(t.expected_path, "AA");
+    // The same arm in the same frames, nothing just before or after.
+    EXPECT_EQ(sim.render_frame(t.first_frame, frame.data(), 640),
+              sim.render_frame(first.first_frame, frame.data(), 640));
+    EXPECT_EQ(sim.render_frame(t.last_frame, frame.data(), 640),
+              sim.render_frame(first.last_frame, frame.data(), 640));
+    EXPECT_EQ(sim.render_frame(t.first_frame - 1, frame.data(), 640), 0);
+    EXPECT_EQ(sim.render_frame(t.last_frame + 1, frame.data(), 640), 0);
+    // The world during the task: its segment, the block carried; after it, the block placed.
+    const TaskTimes& times = t.times;
+    const WorldModel carrying = sim.world_at(0.5 * (times.reach_end_s + times.carry_end_s));
+    EXPECT_EQ(carrying.segment_id, t.segment_id);
+    EXPECT_EQ(carrying.manipulated_instance_id, "block-1");
+    const WorldModel after = sim.world_at(times.end_s + 0.1);
+    EXPECT_EQ(after.segment_id, t.segment_id);
+    EXPECT_TRUE(after.find("block-1")->X_WO.isApprox(t.X_WO_post));
+  }
+  EXPECT_EQ(truth.final_world.segment_id, 8U);
+  EXPECT_TRUE(truth.final_world.find("block-1")->X_WO.isApprox(truth.tasks[1].X_WO_post));
+  EXPECT_TRUE(truth.final_world.find("castle-1")->X_WO.isApprox(truth.tasks[0].X_WO_post));
+
+  const nlohmann::json j = ground_truth_to_json(truth);
+  EXPECT_EQ(j["passes"], 3);
+  EXPECT_EQ(j["loop_from_task"], 3);
+  EXPECT_EQ(j["tasks"][7]["pass"], 3);
+  EXPECT_EQ(j["tasks"][7]["segment_id"], 8);
+}
+
+// A loop that is not a whole number of frames long is rounded up to one: the later passes see
+// the same frames all the same.
+TEST(SimulatorTest, RepeatedPlayOnWholeFrames) {
+  Simulator sim = soak_simulator(2, {{"pause_s", 2.51}});
+  EXPECT_EQ(sim.playback().period_frames, 439U);  // 2 x 7.31 s = 438.6 frames
+  EXPECT_NEAR(sim.playback().period_s, 439.0 / 30.0, 1e-12);
+  const GroundTruth truth = sim.ground_truth();
+  ASSERT_EQ(truth.tasks.size(), 6U);
+  std::vector<std::uint8_t> frame(std::size_t{640} * 480);
+  for (std::size_t i = 4; i < 6; ++i) {
+    const TaskTruth& first = truth.tasks[i - 2];
+    EXPECT_EQ(truth.tasks[i].first_frame, first.first_frame + 439);
+    EXPECT_EQ(truth.tasks[i].last_frame, first.last_frame + 439);
+    for (std::uint64_t k = first.first_frame - 2; k <= first.last_frame + 2; k += 7) {
+      EXPECT_EQ(sim.render_frame(k + 439, frame.data(), 640),
+                sim.render_frame(k, frame.data(), 640))
+          << k;
+    }
+  }
+}
+
+// One pass is the plain scenario; repeating a scenario that is not cyclic is an error naming the
+// first object that does not come back.
+TEST(SimulatorTest, RepeatNeedsACyclicScenario) {
+  EXPECT_EQ(soak_simulator(1).ground_truth().tasks.size(), 4U);
+  EXPECT_EQ(paper_simulator({.repeat = 1}).playback().task_count(), 3U);
+  try {
+    paper_simulator({.repeat = 2});
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "scenario 'paper' cannot repeat: 'castle-1' does not return to its pose before "
+                 "task 1 (it ends 0.687314 m, 0 rad from it)");
+  }
+  EXPECT_THROW(paper_simulator({.repeat = 0}), std::invalid_argument);
+}
+
 TEST(SimulatorTest, RejectsBadFrameRate) {
   EXPECT_THROW(paper_simulator({.frame_rate_hz = 0.0}), std::invalid_argument);
 }

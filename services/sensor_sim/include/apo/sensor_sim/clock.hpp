@@ -21,6 +21,8 @@ struct ScenarioClock {
   double frame_rate_hz = 30.0;
   double time_scale = 1.0;
   std::uint64_t seed = 1;
+  /// How many times the scenario's loop is played (a state without it: 1).
+  int repeat = 1;
   /// Wall time [ns] of frame 0, also the stamp origin.
   std::uint64_t start_ns = 0;
   /// The next frame to publish.
@@ -36,8 +38,8 @@ struct ScenarioClock {
   double capture_time_s(std::uint64_t stamp_ns, double latest_s) const;
 };
 
-/// {"format": "apo-sensor-sim/1", "scenario", "frame_rate_hz", "time_scale", "seed", "start_ns",
-///  "next_frame"}
+/// {"format": "apo-sensor-sim/1", "scenario", "frame_rate_hz", "time_scale", "seed", "repeat",
+///  "start_ns", "next_frame"}
 nlohmann::json clock_to_json(const ScenarioClock& clock);
 /// @throws std::invalid_argument naming what is missing or wrong.
 ScenarioClock clock_from_json(const nlohmann::json& j);

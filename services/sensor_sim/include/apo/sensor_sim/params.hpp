@@ -26,6 +26,10 @@ struct SensorSimParams {
   double time_scale = 1.0;
   /// Seed of the camera noise; range captures use seed ^ capture id.
   std::uint64_t seed = 1;
+  /// How many times the scenario's loop is played (1 to kMaxRepeat; more than 1 needs a cyclic
+  /// scenario, see README "Repeating a scenario").
+  int repeat = 1;
+  static constexpr int kMaxRepeat = 100000;
   /// Where to write the ground truth at start-up (empty: nowhere).
   std::filesystem::path ground_truth_file;
   LightingParams lighting;
@@ -43,7 +47,7 @@ void read_lighting_params(ParamReader& reader, LightingParams& lighting);
 /// @throws ParamError on wrong types or values out of range.
 void read_noise_params(ParamReader& reader, NoiseParams& noise);
 
-/// Parses a config document: "scenario", "frame_rate_hz", "time_scale", "seed",
+/// Parses a config document: "scenario", "frame_rate_hz", "time_scale", "seed", "repeat",
 /// "ground_truth_file", "lighting" {...}, "range_noise" {...}. Relative paths are resolved against
 /// `base_directory` (normally the config file's folder).
 /// @throws ParamError naming `source` and the key.

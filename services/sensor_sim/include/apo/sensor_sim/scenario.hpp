@@ -4,7 +4,9 @@
 /// workcell and the sequence of tasks the person performs in front of the camera, each moving one
 /// object to a goal pose along a carry path with given timing.
 
+#include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -66,7 +68,24 @@ struct Scenario {
   /// The scene stays quiet this long after the last task [s].
   double end_s = 3.0;
   std::vector<ScenarioTask> tasks;
+  /// The first task (index into `tasks`) of the part that a repeated play repeats: tasks before
+  /// it set the scene up once ("loop_from_task", 1-based, in the file; default the first task).
+  std::size_t loop_first_task = 0;
 };
+
+/// How close an object must come back to its pose at the start of the loop for the scenario to
+/// be played repeatedly (a jump this small between passes is invisible to the sensors).
+struct LoopTolerance {
+  double position_m = 1e-5;
+  double orientation_rad = 1e-5;
+};
+
+/// The first movable object (in the workcell's order) that is not back, after the scenario's last
+/// task, where it was before task `loop_first_task`, or nullopt if every object returns (the
+/// scenario is cyclic and can be repeated). The message names the object, e.g. `'castle-1' does
+/// not return to its pose before task 1 (it ends 0.68 m, 0 rad from it)`.
+std::optional<std::string> first_not_returning(const Scenario& scenario,
+                                               const LoopTolerance& tolerance = {});
 
 /// Geometric tolerances of scenario validation [m].
 struct PlacementTolerances {
@@ -77,7 +96,8 @@ struct PlacementTolerances {
 };
 
 /// Parses a scenario document. `base_directory` resolves relative paths (normally the file's
-/// folder). Unknown keys, wrong types and bad values are errors.
+/// folder). Unknown keys, wrong types and bad values are errors; so is a "loop_from_task" whose
+/// loop does not bring every object back (first_not_returning).
 /// @throws ParamError naming `source` and the key, e.g.
 ///   `paper.json: key "tasks[2].object": unknown instance 'stik-1' (movable: block-1, ...)`,
 ///   `paper.json: key "workcell": ...: unknown model 'tower' (known: ...)`,

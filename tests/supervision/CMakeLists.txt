@@ -46,3 +46,15 @@ if(TARGET apo-relation-classifier AND TARGET apo-planner AND TARGET apo-executor
     LABELS "launch;dds;e2e" RUN_SERIAL TRUE TIMEOUT 600
     ENVIRONMENT "APO_BIN_DIR=${CMAKE_BINARY_DIR}/bin;APO_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+
+# The soak (issue 10): apo demo soak --repeat N for 30 minutes with the RSS of every stage
+# sampled; run by tests/supervision/soak, not a ctest.
+if(TARGET apo-relation-classifier AND TARGET apo-planner AND TARGET apo-executor
+   AND TARGET apo-segmenter AND TARGET apo-sensor-sim AND TARGET apo-recognizer-pcl)
+  add_executable(soak soak.cpp)
+  target_link_libraries(soak PRIVATE apo_test_support apo::sensor_sim_core
+                        nlohmann_json::nlohmann_json apo_warnings)
+  set_target_properties(soak PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  add_dependencies(soak apo apo-relation-classifier apo-planner apo-executor apo-segmenter
+                   apo-sensor-sim apo-recognizer-pcl)
+endif()

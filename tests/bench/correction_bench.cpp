@@ -119,7 +119,8 @@ Directions directions_of(const std::vector<Vector3d>& normals) {
     N.col(static_cast<Eigen::Index>(i)) = normals[i].normalized();
   }
   const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(N, Eigen::ComputeFullU);
-  const Eigen::Vector3d s = svd.singularValues().head<3>();
+  // min(3, number of normals) values: one or two normals give fewer than three.
+  const Eigen::VectorXd s = svd.singularValues();
   int rank = 0;
   for (int i = 0; i < std::min<int>(3, static_cast<int>(s.size())); ++i) {
     if (s(i) > 0.05 * s(0)) {
@@ -595,8 +596,15 @@ void run_trial(const PlayedScenario& p, std::size_t index, std::mt19937_64& rng,
                           v.z() * 1e3);
             return std::string(b);
           };
-          s.errors = id + " observed " + mm3(X_obs.translation() - truth.X_WO.translation()) +
-                     " corrected " + mm3(t.X_WO_post.translation() - truth.X_WO.translation());
+          // Position error [mm] and rotation vector of the error [deg].
+          const auto err = [&](const Pose& X, const Pose& X_true) {
+            const Vector3d r = rotation_vector(X.linear() * X_true.linear().transpose()) / kDeg;
+            char b[64];
+            std::snprintf(b, sizeof b, "/[%+.2f %+.2f %+.2f]", r.x(), r.y(), r.z());
+            return mm3(X.translation() - X_true.translation()) + b;
+          };
+          s.errors = id + " observed " + err(X_obs, truth.X_WO) + " corrected " +
+                     err(t.X_WO_post, truth.X_WO);
           std::vector<std::string> partners;
           for (const ContactPair& c : truth.relation.contacts) {
             const std::string& other = c.environment_instance_id;
@@ -604,17 +612,15 @@ void run_trial(const PlayedScenario& p, std::size_t index, std::mt19937_64& rng,
               continue;
             }
             partners.push_back(other);
-            const Vector3d p_true = truth.world.find(other)->X_WO.translation();
+            const Pose& X_true = truth.world.find(other)->X_WO;
             const auto was = state.objects.find(other);
             const auto now =
                 std::find_if(t.world.begin(), t.world.end(),
                              [&](const CorrectedObject& w) { return w.instance_id == other; });
             s.errors +=
                 "; " + other + " " +
-                (was != state.objects.end() ? mm3(was->second.X_WO.translation() - p_true)
-                                            : std::string("?")) +
-                " -> " +
-                (now != t.world.end() ? mm3(now->X_WO.translation() - p_true) : std::string("?"));
+                (was != state.objects.end() ? err(was->second.X_WO, X_true) : std::string("?")) +
+                " -> " + (now != t.world.end() ? err(now->X_WO, X_true) : std::string("?"));
           }
         }
         state = std::move(task.after);
@@ -825,7 +831,7 @@ int run(int argc, char** argv) {
         std::printf(
             "      noise %.2f mm %.2f deg -> %.3f mm %.3f deg: %s\n"
             "        observed contacts: %s\n        corrected contacts: %s\n"
-            "        errors vs truth [mm]: %s\n",
+            "        errors vs truth [mm]/[deg]: %s\n",
             s->noise_normal_mm, s->noise_tilt_deg, s->corrected.t_mm, s->corrected.r_deg,
             s->reason.c_str(), s->observed_contacts.c_str(), s->corrected_contacts.c_str(),
             s->errors.c_str());
@@ -844,7 +850,7 @@ int run(int argc, char** argv) {
         const TrueTask& t = scenarios[s.scenario].tasks[s.task];
         std::printf(
             "  %s task %zu %s%s: %.3f mm %.3f deg relative (absolute %.3f mm %.3f deg); %s\n"
-            "        corrected contacts: %s\n        errors vs truth [mm]: %s\n",
+            "        corrected contacts: %s\n        errors vs truth [mm]/[deg]: %s\n",
             scenarios[s.scenario].name.c_str(), s.task + 1, t.instance_id.c_str(),
             s.outlier ? " (outlier)" : "", s.corrected.pt_mm, s.corrected.pr_deg, s.corrected.t_mm,
             s.corrected.r_deg, s.reason.c_str(), s.corrected_contacts.c_str(), s.errors.c_str());

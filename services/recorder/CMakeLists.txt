@@ -93,10 +93,10 @@ if(BUILD_TESTING)
       test/params_test.cpp
       test/reader_writer_test.cpp
       test/schema_test.cpp
-    LIBS apo::recorder_core PkgConfig::APO_ZSTD PkgConfig::APO_LZ4
+    LIBS apo::recorder_core apo_test_support PkgConfig::APO_ZSTD PkgConfig::APO_LZ4
     LABELS recorder)
   apo_add_gtest(recorder_node_test
     SOURCES test/conversions_test.cpp test/raw_type_test.cpp test/recording_test.cpp
-    LIBS recorder_node
+    LIBS recorder_node apo_test_support
     LABELS recorder)
 endif()

@@ -38,9 +38,12 @@
 #include "conversions.hpp"
 #include "process.hpp"
 #include "raw_type.hpp"
+#include "temp_dir.hpp"
 
 namespace apo {
 namespace {
+
+using apo::testing::TempDir;
 
 using namespace std::chrono_literals;
 using testing::Process;
@@ -51,30 +54,6 @@ std::string bin(const std::string& name) { return testing::bin_dir() + "/" + nam
 std::map<std::string, std::string> domain_env() {
   return {{"APO_DOMAIN_ID", std::to_string(testing::test_domain())}};
 }
-
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "apo-bag-test-XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr) {
-      throw std::runtime_error("mkdtemp failed");
-    }
-    path_ = pattern;
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  TempDir(TempDir&&) = delete;
-  TempDir& operator=(TempDir&&) = delete;
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(path_ / name) << text;
-    return (path_ / name).string();
-  }
-
- private:
-  std::filesystem::path path_;
-};
 
 // Polls a file a process is writing (there is nothing else to wait on) until pred holds.
 bool eventually(const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
@@ -127,7 +106,7 @@ Json normalized(const std::string& line) {
 
 TEST(BagTest, RecordsPublishedTrafficAndReplaysItIntoEcho) {
   TempDir dir;
-  const std::string file = dir / "traffic.mcap";
+  const std::string file = (dir / "traffic.mcap").string();
   const auto world = msg::testing::sample<msg::WorldModel>();
   const auto image = msg::testing::sample<msg::Image>();
   const auto status = msg::testing::sample<msg::ServiceStatus>();
@@ -143,7 +122,7 @@ TEST(BagTest, RecordsPublishedTrafficAndReplaysItIntoEcho) {
     const auto pub = [&](const std::string& topic, const Json& j, const char* count) {
       return std::make_unique<Process>(
           std::vector<std::string>{bin("apo"), "topic", "pub", topic,
-                                   "@" + dir.write(topic.substr(4, 5) + ".json", j.dump()),
+                                   "@" + dir.write(topic.substr(4, 5) + ".json", j.dump()).string(),
                                    "--count", count, "--rate", "10", "--wait-readers", "1"},
           domain_env());
     };
@@ -228,13 +207,14 @@ TEST(BagTest, RecordsPublishedTrafficAndReplaysItIntoEcho) {
 
 TEST(BagTest, AKilledRecorderLeavesAReadableFileThatReindexRestores) {
   TempDir dir;
-  const std::string file = dir / "killed.mcap";
+  const std::string file = (dir / "killed.mcap").string();
   Process rec({bin("apo-bag"), "record", "apo/status", "-o", file, "--chunk-duration", "0.1"},
               domain_env());
   ASSERT_TRUE(rec.wait_for_stderr("[info] recording", 30s)) << rec.stderr_text();
   Process pub(
       {bin("apo"), "topic", "pub", "apo/status",
-       "@" + dir.write("s.json", msg::to_json(msg::testing::sample<msg::ServiceStatus>()).dump()),
+       "@" + dir.write("s.json", msg::to_json(msg::testing::sample<msg::ServiceStatus>()).dump())
+                 .string(),
        "--rate", "50", "--wait-readers", "1"},
       domain_env());
   ASSERT_TRUE(eventually([&] { return live_counts(file)["apo/status"] >= 10; }, 30s));
@@ -277,7 +257,7 @@ std::pair<int, std::string> run_bag(const std::vector<std::string>& args) {
 TEST(BagTest, DamagedFilesGiveClearErrorsOnEveryVerb) {
   TempDir dir;
   // A recording of 200 status messages in several chunks.
-  const std::string good = dir / "good.mcap";
+  const std::string good = (dir / "good.mcap").string();
   {
     recorder::WriterOptions options;
     options.chunk_size = 4096;
@@ -293,13 +273,15 @@ TEST(BagTest, DamagedFilesGiveClearErrorsOnEveryVerb) {
   }
   std::ifstream in(good, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string truncated = dir.write("truncated.mcap", bytes.substr(0, bytes.size() * 2 / 3));
+  const std::string truncated =
+      dir.write("truncated.mcap", bytes.substr(0, bytes.size() * 2 / 3)).string();
   std::string flipped = bytes;
   const std::uint64_t chunk =
       recorder::McapReader(good).summary().chunk_indexes.front().chunk_start_offset;
   flipped[chunk + 200] = static_cast<char>(flipped[chunk + 200] ^ 0x40);  // in the first chunk
-  const std::string corrupt = dir.write("corrupt.mcap", flipped);
-  const std::string text = dir.write("notes.txt", "these are not the droids you are looking for\n");
+  const std::string corrupt = dir.write("corrupt.mcap", flipped).string();
+  const std::string text =
+      dir.write("notes.txt", "these are not the droids you are looking for\n").string();
 
   // Truncated: readable (with a warning) up to its last chunk, and reindex restores it.
   auto [code, out] = run_bag({"info", truncated});
@@ -343,7 +325,7 @@ TEST(BagTest, DamagedFilesGiveClearErrorsOnEveryVerb) {
     std::tie(code, out) = run_bag({verb, text});
     EXPECT_EQ(code, 1) << verb << ": " << out;
     EXPECT_NE(out.find("not an MCAP file"), std::string::npos) << verb << ": " << out;
-    std::tie(code, out) = run_bag({verb, dir / "missing.mcap"});
+    std::tie(code, out) = run_bag({verb, (dir / "missing.mcap").string()});
     EXPECT_EQ(code, 1) << verb << ": " << out;
     EXPECT_NE(out.find("cannot open"), std::string::npos) << verb << ": " << out;
   }
@@ -358,7 +340,7 @@ TEST(BagTest, DamagedFilesGiveClearErrorsOnEveryVerb) {
 // A recording of `frames` 640x480 camera frames at 30 Hz (frame_index i, first byte i % 256)
 // and a world model every 30 frames.
 std::string write_camera_recording(const TempDir& dir, int frames) {
-  std::string path = dir / "camera.mcap";
+  std::string path = (dir / "camera.mcap").string();
   recorder::McapWriter w(path);
   const auto image_spec = *recorder::pipeline_topic("apo/camera/image");
   const auto world_spec = *recorder::pipeline_topic("apo/world/model");
@@ -605,7 +587,7 @@ std::string stages_stderr(const std::vector<std::unique_ptr<Process>>& stages) {
 
 TEST(BagTest, ReplayedWorldModelsGiveFreshStagesTheSameTransitionsAndPlans) {
   TempDir dir;
-  const std::string file = dir / "demo.mcap";
+  const std::string file = (dir / "demo.mcap").string();
   const auto worlds = demonstration();
 #ifdef APO_HAVE_PLANNER
   const bool planner = true;
@@ -627,7 +609,8 @@ TEST(BagTest, ReplayedWorldModelsGiveFreshStagesTheSameTransitionsAndPlans) {
     for (std::size_t i = 0; i < worlds.size(); ++i) {
       Process pub(
           {bin("apo"), "topic", "pub", "apo/world/model",
-           "@" + dir.write("w" + std::to_string(i) + ".json", msg::to_json(worlds[i]).dump()),
+           "@" + dir.write("w" + std::to_string(i) + ".json", msg::to_json(worlds[i]).dump())
+                     .string(),
            "--once", "--wait-readers", std::to_string(world_readers + 1)},
           domain_env());
       ASSERT_EQ(pub.wait(30s), 0) << pub.stderr_text();
@@ -683,7 +666,7 @@ TEST(BagTest, ReplayedWorldModelsGiveFreshStagesTheSameTransitionsAndPlans) {
 // the stages are deterministic, so the same transitions and plans come out, byte for byte.
 TEST(BagTest, ReplayedSensorTopicsGiveAFreshPipelineTheSameTransitionsAndPlans) {
   TempDir dir;
-  const std::string file = dir / "sensors.mcap";
+  const std::string file = (dir / "sensors.mcap").string();
   const std::string src = source_dir().string();
   std::vector<Json> transitions;
   std::vector<Json> plans;

@@ -11,6 +11,7 @@
 
 #include "apo/common/world_model.hpp"
 #include "apo/dds/conversions.hpp"
+#include "apo/dds/fingerprint.hpp"
 #include "apo/dds/service.hpp"
 #include "apo/dds/topics.hpp"
 #include "apo/msg/json.hpp"
@@ -26,14 +27,6 @@ constexpr std::chrono::milliseconds kPollPeriod{200};
 ExecutorConfig config_from_context(const dds::ServiceContext& ctx) {
   const std::filesystem::path base = ctx.config_directory();
   return executor_config_from_json(ctx.config(), ctx.config_source(), base);
-}
-
-// The content of a sample without its header (stamps and sequence numbers differ between
-// duplicates).
-template <class T>
-std::string content(T sample) {
-  sample.header(msg::Header());
-  return msg::to_json(sample).dump();
 }
 
 Executor make_executor(const ExecutorConfig& config) {
@@ -69,25 +62,26 @@ ExecutorNode::ExecutorNode(dds::ServiceContext& ctx, ExecutorConfig config)
 
 void ExecutorNode::on_plan(const msg::TaskPlan& sample) {
   const std::uint64_t segment = sample.segment_id();
-  std::string seen = content(sample);
+  const std::uint64_t seen = dds::content_fingerprint(sample);
   if (plans_seen_[segment] == seen) {
     return;  // a duplicate (e.g. re-sent by a restarted planner)
   }
   if (const auto unknown = dds::unknown_model(sample, executor_.models())) {
-    const std::string error = "dropped plan of segment " + std::to_string(segment) + ": " + *unknown;
+    const std::string error =
+        "dropped plan of segment " + std::to_string(segment) + ": " + *unknown;
     warn(error);
     health_.count_invalid(error);
     return;
   }
   join_.add_plan(segment, plan_from_msg(sample), ExecutionJoin::Clock::now());
-  plans_seen_[segment] = std::move(seen);
+  plans_seen_[segment] = seen;
   plan_stamps_[segment] = sample.header().stamp_ns();
   execute_ready();
 }
 
 void ExecutorNode::on_transition(const msg::RelationTransition& sample) {
   const std::uint64_t segment = sample.segment_id();
-  std::string seen = content(sample);
+  const std::uint64_t seen = dds::content_fingerprint(sample);
   if (transitions_seen_[segment] == seen) {
     return;
   }
@@ -107,13 +101,13 @@ void ExecutorNode::on_transition(const msg::RelationTransition& sample) {
     health_.count_invalid(error);
     return;
   }
-  transitions_seen_[segment] = std::move(seen);
+  transitions_seen_[segment] = seen;
   execute_ready();
 }
 
 void ExecutorNode::on_world_model(const msg::WorldModel& sample) {
   const std::pair<std::uint64_t, int> key{sample.segment_id(), static_cast<int>(sample.phase())};
-  std::string seen = content(sample);
+  const std::uint64_t seen = dds::content_fingerprint(sample);
   if (worlds_seen_[key] == seen) {
     return;
   }
@@ -127,7 +121,7 @@ void ExecutorNode::on_world_model(const msg::WorldModel& sample) {
     return;
   }
   join_.add_world(std::move(world));
-  worlds_seen_[key] = std::move(seen);
+  worlds_seen_[key] = seen;
   execute_ready();
 }
 
@@ -138,14 +132,14 @@ void ExecutorNode::execute_ready() {
 }
 
 std::uint64_t ExecutorNode::input_fingerprint(std::uint64_t segment) const {
-  const auto seen = [segment](const std::map<std::uint64_t, std::string>& m) {
+  const auto seen = [segment](const std::map<std::uint64_t, std::uint64_t>& m) {
     const auto it = m.find(segment);
-    return it != m.end() ? std::string_view(it->second) : std::string_view();
+    return it != m.end() ? it->second : 0;
   };
-  std::uint64_t h = fnv1a64(seen(transitions_seen_), fnv1a64(seen(plans_seen_)));
+  std::uint64_t h = dds::combine_fingerprints(seen(plans_seen_), seen(transitions_seen_));
   for (auto w = worlds_seen_.lower_bound({segment, std::numeric_limits<int>::min()});
        w != worlds_seen_.end() && w->first.first == segment; ++w) {
-    h = fnv1a64(w->second, h ^ static_cast<std::uint64_t>(w->first.second));
+    h = dds::combine_fingerprints(h ^ static_cast<std::uint64_t>(w->first.second), w->second);
   }
   return h;
 }
@@ -168,9 +162,8 @@ void ExecutorNode::execute(const ExecutionJoin::Job& job) {
     health_.record_error(error);
     return;
   }
-  std::string published = content(m);
-  if (published_[job.segment_id] == published ||
-      ledger_.published(job.segment_id, fnv1a64(published))) {
+  const std::uint64_t published = dds::content_fingerprint(m);
+  if (published_[job.segment_id] == published || ledger_.published(job.segment_id, published)) {
     return;  // the same inputs in other samples give the same result: publish it once
   }
   const std::uint64_t stamp = plan_stamps_[job.segment_id];
@@ -178,12 +171,12 @@ void ExecutorNode::execute(const ExecutionJoin::Job& job) {
   m.header().sequence_number(++sequence_number_);
   writer_.write(m);
   try {
-    ledger_.record(job.segment_id, input, fnv1a64(published));
+    ledger_.record(job.segment_id, input, published);
   } catch (const std::exception& e) {
     warn(e.what());
     health_.record_error(e.what());
   }
-  published_[job.segment_id] = std::move(published);
+  published_[job.segment_id] = published;
 }
 
 }  // namespace apo::executor

@@ -39,12 +39,12 @@ class ExecutorNode : public dds::Node {
   ExecutorConfig config_;
   Executor executor_;
   ExecutionJoin join_;
-  // Content of the last sample per key (header left out), to drop duplicates.
-  std::map<std::uint64_t, std::string> plans_seen_;
-  std::map<std::uint64_t, std::string> transitions_seen_;
-  std::map<std::pair<std::uint64_t, int>, std::string> worlds_seen_;
-  // Content of the last result published per segment (header left out).
-  std::map<std::uint64_t, std::string> published_;
+  // Fingerprint of the last sample per key (header left out), to drop duplicates.
+  std::map<std::uint64_t, std::uint64_t> plans_seen_;
+  std::map<std::uint64_t, std::uint64_t> transitions_seen_;
+  std::map<std::pair<std::uint64_t, int>, std::uint64_t> worlds_seen_;
+  // Fingerprint of the last result published per segment (header left out).
+  std::map<std::uint64_t, std::uint64_t> published_;
   std::map<std::uint64_t, std::uint64_t> plan_stamps_;
   // What was executed and published, kept across restarts ($STATE_DIRECTORY/executor.state).
   PersistentLedger ledger_{state_directory(), "executor"};

@@ -1,9 +1,14 @@
 #include "apo/planner/join.hpp"
 
+#include <algorithm>
+
 namespace apo::planner {
 
-InputJoin::InputJoin(WorldModel initial_scene, Clock::duration pre_world_timeout)
-    : initial_scene_(std::move(initial_scene)), pre_world_timeout_(pre_world_timeout) {}
+InputJoin::InputJoin(WorldModel initial_scene, Clock::duration pre_world_timeout,
+                     std::size_t max_segments)
+    : initial_scene_(std::move(initial_scene)),
+      pre_world_timeout_(pre_world_timeout),
+      max_segments_(max_segments) {}
 
 void InputJoin::add_transition(std::uint64_t segment_id, relation_classifier::Transition transition,
                                Clock::time_point now) {
@@ -13,12 +18,31 @@ void InputJoin::add_transition(std::uint64_t segment_id, relation_classifier::Tr
   }
   entry.transition = std::move(transition);
   entry.version = next_version_++;
+  forget_old();
 }
 
 void InputJoin::add_world(WorldModel world) {
   WorldEntry& entry = worlds_[{world.segment_id, world.phase}];
   entry.world = std::move(world);
   entry.version = next_version_++;
+  forget_old();
+}
+
+void InputJoin::forget_old() {
+  std::uint64_t newest = 0;
+  if (!transitions_.empty()) {
+    newest = transitions_.rbegin()->first;
+  }
+  if (!worlds_.empty()) {
+    newest = std::max(newest, worlds_.rbegin()->first.first);
+  }
+  if (newest <= max_segments_) {
+    return;
+  }
+  const std::uint64_t oldest_kept = newest - max_segments_;
+  std::erase_if(transitions_, [&](const auto& e) { return e.first < oldest_kept; });
+  std::erase_if(worlds_, [&](const auto& e) { return e.first.first < oldest_kept; });
+  std::erase_if(taken_, [&](const auto& e) { return e.first < oldest_kept; });
 }
 
 std::vector<InputJoin::Job> InputJoin::take_ready(Clock::time_point now) {

@@ -11,6 +11,7 @@
 
 #include "apo/common/world_model.hpp"
 #include "apo/dds/conversions.hpp"
+#include "apo/dds/fingerprint.hpp"
 #include "apo/dds/service.hpp"
 #include "apo/dds/topics.hpp"
 #include "apo/msg/json.hpp"
@@ -28,14 +29,6 @@ constexpr std::chrono::milliseconds kPollPeriod{200};
 PlannerConfig config_from_context(const dds::ServiceContext& ctx) {
   const std::filesystem::path base = ctx.config_directory();
   return planner_config_from_json(ctx.config(), ctx.config_source(), base);
-}
-
-// The content of a sample without its header (stamps and sequence numbers differ between
-// duplicates).
-template <class T>
-std::string content(T sample) {
-  sample.header(msg::Header());
-  return msg::to_json(sample).dump();
 }
 
 void warn(const std::string& text) { std::cerr << "[warn] " << text << '\n'; }
@@ -63,7 +56,7 @@ PlannerNode::PlannerNode(dds::ServiceContext& ctx, PlannerConfig config)
 
 void PlannerNode::on_transition(const msg::RelationTransition& sample) {
   const std::uint64_t segment = sample.segment_id();
-  std::string seen = content(sample);
+  const std::uint64_t seen = dds::content_fingerprint(sample);
   if (transitions_seen_[segment] == seen) {
     return;  // a duplicate (e.g. re-sent by a restarted classifier)
   }
@@ -83,14 +76,14 @@ void PlannerNode::on_transition(const msg::RelationTransition& sample) {
     health_.count_invalid(error);
     return;
   }
-  transitions_seen_[segment] = std::move(seen);
+  transitions_seen_[segment] = seen;
   transition_stamps_[segment] = sample.header().stamp_ns();
   plan_ready();
 }
 
 void PlannerNode::on_world_model(const msg::WorldModel& sample) {
   const std::pair<std::uint64_t, int> key{sample.segment_id(), static_cast<int>(sample.phase())};
-  std::string seen = content(sample);
+  const std::uint64_t seen = dds::content_fingerprint(sample);
   if (worlds_seen_[key] == seen) {
     return;
   }
@@ -103,7 +96,7 @@ void PlannerNode::on_world_model(const msg::WorldModel& sample) {
     return;
   }
   join_.add_world(std::move(world));
-  worlds_seen_[key] = std::move(seen);
+  worlds_seen_[key] = seen;
   plan_ready();
 }
 
@@ -114,10 +107,11 @@ void PlannerNode::plan_ready() {
 }
 
 std::uint64_t PlannerNode::input_fingerprint(std::uint64_t segment) const {
-  std::uint64_t h = fnv1a64(transitions_seen_.count(segment) ? transitions_seen_.at(segment) : "");
+  const auto t = transitions_seen_.find(segment);
+  std::uint64_t h = t != transitions_seen_.end() ? t->second : 0;
   for (auto w = worlds_seen_.lower_bound({segment, std::numeric_limits<int>::min()});
        w != worlds_seen_.end() && w->first.first == segment; ++w) {
-    h = fnv1a64(w->second, h ^ static_cast<std::uint64_t>(w->first.second));
+    h = dds::combine_fingerprints(h ^ static_cast<std::uint64_t>(w->first.second), w->second);
   }
   return h;
 }
@@ -144,9 +138,8 @@ void PlannerNode::plan(const InputJoin::Job& job) {
     health_.record_error(error);
     return;
   }
-  std::string published = content(m);
-  if (published_[job.segment_id] == published ||
-      ledger_.published(job.segment_id, fnv1a64(published))) {
+  const std::uint64_t published = dds::content_fingerprint(m);
+  if (published_[job.segment_id] == published || ledger_.published(job.segment_id, published)) {
     return;  // same inputs in other samples give the same plan: publish it once
   }
   const std::uint64_t stamp = transition_stamps_[job.segment_id];
@@ -154,12 +147,12 @@ void PlannerNode::plan(const InputJoin::Job& job) {
   m.header().sequence_number(++sequence_number_);
   writer_.write(m);
   try {
-    ledger_.record(job.segment_id, input, fnv1a64(published));
+    ledger_.record(job.segment_id, input, published);
   } catch (const std::exception& e) {
     warn(e.what());
     health_.record_error(e.what());
   }
-  published_[job.segment_id] = std::move(published);
+  published_[job.segment_id] = published;
 }
 
 }  // namespace apo::planner

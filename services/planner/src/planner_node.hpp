@@ -40,11 +40,11 @@ class PlannerNode : public dds::Node {
   ModelLibrary models_;
   Workcell workcell_;
   InputJoin join_;
-  // Content of the last sample per key (header left out), to drop duplicates.
-  std::map<std::uint64_t, std::string> transitions_seen_;
-  std::map<std::pair<std::uint64_t, int>, std::string> worlds_seen_;
-  // Content of the last plan published per segment (header left out).
-  std::map<std::uint64_t, std::string> published_;
+  // Fingerprint of the last sample per key (header left out), to drop duplicates.
+  std::map<std::uint64_t, std::uint64_t> transitions_seen_;
+  std::map<std::pair<std::uint64_t, int>, std::uint64_t> worlds_seen_;
+  // Fingerprint of the last plan published per segment (header left out).
+  std::map<std::uint64_t, std::uint64_t> published_;
   // What was planned and published, kept across restarts ($STATE_DIRECTORY/planner.state).
   PersistentLedger ledger_{state_directory(), "planner"};
   std::map<std::uint64_t, std::uint64_t> transition_stamps_;

@@ -42,6 +42,29 @@ TEST(InputJoin, WaitsForThePostWorldAndUsesTheInitialSceneForSegmentOne) {
   EXPECT_EQ(again[0].pre_source, "pre 1");
 }
 
+// A pipeline that runs for days: only the newest max_segments segments are kept, so an old
+// segment's inputs are gone and a late input of one is not planned.
+TEST(InputJoin, ForgetsSegmentsOlderThanItsBound) {
+  InputJoin join(world(1, WorldPhase::kPre), 2s, 4);
+  const Clock::time_point t0 = Clock::now();
+  for (std::uint64_t k = 1; k <= 10; ++k) {
+    join.add_world(world(k, WorldPhase::kPost));
+    join.add_transition(k, transition("block-1"), t0);
+    const auto jobs = join.take_ready(t0);
+    ASSERT_EQ(jobs.size(), 1u) << "segment " << k;
+    EXPECT_EQ(jobs[0].segment_id, k);
+  }
+  // Segment 5 is more than 4 older than the newest (10): its replaced transition is forgotten.
+  join.add_transition(5, transition("block-1"), t0);
+  EXPECT_TRUE(join.take_ready(t0).empty());
+  // Segment 8 is kept: a replaced transition is planned again, from the post world of 7.
+  join.add_transition(8, transition("block-1"), t0);
+  const auto jobs = join.take_ready(t0);
+  ASSERT_EQ(jobs.size(), 1u);
+  EXPECT_EQ(jobs[0].segment_id, 8u);
+  EXPECT_EQ(jobs[0].pre_source, "post 7");
+}
+
 TEST(InputJoin, PreWorldOfALaterSegment) {
   InputJoin join(world(1, WorldPhase::kPre), 2s);
   const Clock::time_point t0 = Clock::now();

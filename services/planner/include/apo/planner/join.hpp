@@ -7,6 +7,7 @@
 /// stands in (the environment is the same but for the manipulated object).
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -23,7 +24,10 @@ class InputJoin {
  public:
   using Clock = std::chrono::steady_clock;
 
-  InputJoin(WorldModel initial_scene, Clock::duration pre_world_timeout);
+  /// `max_segments`: older segments are forgotten beyond this many (as the other stages' joins
+  /// and the pipeline's durable topics, which keep 4096).
+  InputJoin(WorldModel initial_scene, Clock::duration pre_world_timeout,
+            std::size_t max_segments = 4096);
 
   /// Stores (or replaces) the transition of `segment_id`, which arrived at `now`.
   void add_transition(std::uint64_t segment_id, relation_classifier::Transition transition,
@@ -60,8 +64,12 @@ class InputJoin {
   // Versions of (transition, post, pre) and which pre, as used by the last job of a segment.
   using Used = std::tuple<std::uint64_t, std::uint64_t, std::string, std::uint64_t>;
 
+  // Drops the segments older than the newest max_segments_.
+  void forget_old();
+
   WorldModel initial_scene_;
   Clock::duration pre_world_timeout_;
+  std::size_t max_segments_;
   std::uint64_t next_version_ = 1;
   std::map<std::uint64_t, TransitionEntry> transitions_;
   std::map<WorldKey, WorldEntry> worlds_;

@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "apo/common/state_file.hpp"
+
 namespace apo::relation_classifier {
 namespace {
 
@@ -68,12 +70,13 @@ std::optional<JoinedSegment> WorldModelJoiner::ready(std::uint64_t segment_id) {
   if (pre == nullptr) {
     return std::nullopt;
   }
-  std::string fingerprint = content(*pre).dump() + content(post->second).dump();
-  std::string& last = handed_out_[segment_id];
+  const std::uint64_t fingerprint =
+      fnv1a64(content(post->second).dump(), fnv1a64(content(*pre).dump()));
+  std::uint64_t& last = handed_out_[segment_id];
   if (last == fingerprint) {
     return std::nullopt;
   }
-  last = std::move(fingerprint);
+  last = fingerprint;
   JoinedSegment s;
   s.segment_id = segment_id;
   s.pre = *pre;

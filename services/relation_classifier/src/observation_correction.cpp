@@ -11,6 +11,7 @@
 #include <tuple>
 #include <utility>
 
+#include "apo/common/state_file.hpp"
 #include "apo/relation_classifier/json.hpp"
 
 namespace apo::relation_classifier {
@@ -51,7 +52,7 @@ struct Objects {
   std::vector<std::shared_ptr<const ContactShape>> shapes;
   std::vector<Pose> X_WO;  // before the correction
   std::vector<bool> fixed;
-  std::vector<int> parent;  // ODL parent index, or -1
+  std::vector<int> parent;                         // ODL parent index, or -1
   std::vector<std::vector<FaceContact>> contacts;  // ODL contacts (none for the manipulated one)
   std::map<std::string, int, std::less<>> index;
   int manipulated = -1;
@@ -77,7 +78,7 @@ struct Objects {
 struct Attempt {
   std::vector<ContactPair> contacts;
   std::vector<ContactRepair> repairs;
-  std::vector<Pose> X_WO;  // every object after the correction
+  std::vector<Pose> X_WO;      // every object after the correction
   std::vector<bool> variable;  // the objects the solve moved
   bool solved_only = false;    // solved, equations and bounds hold, geometry not tested yet
   bool consistent = false;
@@ -89,7 +90,9 @@ struct Attempt {
   bool found_differs = false;
 };
 
-std::string face_name(const ContactShape& shape, int face) { return shape.shape().face_label(face); }
+std::string face_name(const ContactShape& shape, int face) {
+  return shape.shape().face_label(face);
+}
 
 std::string describe(const Objects& objects, const ContactPair& c) {
   const int other = objects.find(c.environment_instance_id);
@@ -133,9 +136,9 @@ std::vector<std::vector<ContactPair>> group_contacts(const Objects& objects,
   for (const ContactPair& c : contacts) {
     const int other = objects.find(c.environment_instance_id);
     const Key k{plane_of(mine, c.manipulated_face), c.environment_instance_id,
-                other >= 0 ? plane_of(*objects.shapes[static_cast<std::size_t>(other)],
-                                      c.environment_face)
-                           : c.environment_face};
+                other >= 0
+                    ? plane_of(*objects.shapes[static_cast<std::size_t>(other)], c.environment_face)
+                    : c.environment_face};
     const auto it = std::find(keys.begin(), keys.end(), k);
     if (it == keys.end()) {
       keys.push_back(k);
@@ -293,8 +296,8 @@ class Corrector {
       const std::string& object = objects_.ids[static_cast<std::size_t>(r.contact.object)];
       const std::string& other = objects_.ids[static_cast<std::size_t>(r.contact.other)];
       const std::string what =
-          "face " + face_name(*objects_.shapes[static_cast<std::size_t>(r.contact.object)],
-                              r.contact.face) +
+          "face " +
+          face_name(*objects_.shapes[static_cast<std::size_t>(r.contact.object)], r.contact.face) +
           " of '" + object + "' on '" + other + "' face " +
           face_name(*objects_.shapes[static_cast<std::size_t>(r.contact.other)],
                     r.contact.other_face);
@@ -400,8 +403,8 @@ class Corrector {
         const double depth = depth_inside(objects_.shapes[e]->shape(), X_EO * p_O, worst);
         if (depth > worst) {
           worst = depth;
-          result = "penetrates '" + c.environment_instance_id + "' by " + mm(depth) + " (its face " +
-                   face_name(shape, c.manipulated_face) + " lies inside face " +
+          result = "penetrates '" + c.environment_instance_id + "' by " + mm(depth) +
+                   " (its face " + face_name(shape, c.manipulated_face) + " lies inside face " +
                    face_name(*objects_.shapes[e], c.environment_face) + ")";
         }
       };
@@ -534,8 +537,9 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
     const bool fixed =
         known ? entry->second.fixed
               : workcell != nullptr &&
-                    std::any_of(workcell->fixed_objects.begin(), workcell->fixed_objects.end(),
-                                [&](const PlacedObject& f) { return f.instance_id == o.instance_id; });
+                    std::any_of(
+                        workcell->fixed_objects.begin(), workcell->fixed_objects.end(),
+                        [&](const PlacedObject& f) { return f.instance_id == o.instance_id; });
     objects.index[o.instance_id] = static_cast<int>(objects.ids.size());
     objects.ids.push_back(o.instance_id);
     objects.shapes.push_back(shapes.find(o.model_id));
@@ -666,19 +670,17 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
     std::optional<Attempt> best;
     for (int changes = 1; changes <= params.max_repair_changes && !best; ++changes) {
       std::vector<Attempt> solved;
-      for_each_change(present.size(), missing.size(), changes,
-                      [&](const std::vector<std::size_t>& drops,
-                          const std::vector<std::size_t>& adds) {
-                        Attempt a = attempt(changed_set(drops, adds),
-                                            "missed by the observation: " + why,
-                                            "spurious: " + why);
-                        if (a.solved_only && (a.supported || !base_consistent)) {
-                          solved.push_back(std::move(a));
-                        }
-                      });
-      best = first_consistent(solved, [](const Attempt& x) {
-        return std::make_pair(x.supported ? 0 : 1, x.cost);
-      });
+      for_each_change(
+          present.size(), missing.size(), changes,
+          [&](const std::vector<std::size_t>& drops, const std::vector<std::size_t>& adds) {
+            Attempt a = attempt(changed_set(drops, adds), "missed by the observation: " + why,
+                                "spurious: " + why);
+            if (a.solved_only && (a.supported || !base_consistent)) {
+              solved.push_back(std::move(a));
+            }
+          });
+      best = first_consistent(
+          solved, [](const Attempt& x) { return std::make_pair(x.supported ? 0 : 1, x.cost); });
     }
     return best;
   };
@@ -686,8 +688,8 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
   // a face observed a little low) part, faces it was brought onto join.
   const auto refine = [&](Attempt a) {
     for (int round = 0; round < 3 && !a.consistent && a.found_differs; ++round) {
-      Attempt refined = attempt(a.found, "a contact at the corrected pose",
-                                "no contact at the corrected pose");
+      Attempt refined =
+          attempt(a.found, "a contact at the corrected pose", "no contact at the corrected pose");
       corrector.finish(refined);
       a = std::move(refined);
     }
@@ -767,8 +769,9 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
           }
         }
         if (r.reason.empty()) {
-          r.reason = r.added ? std::string("missed by the observation: within its error "
-                                           "(chi-square +") +
+          r.reason = r.added ? std::string(
+                                   "missed by the observation: within its error "
+                                   "(chi-square +") +
                                    delta + ")"
                              : "spurious";
         }
@@ -884,8 +887,8 @@ CorrectedTask correct_task(const WorldModel* pre, const WorldModel& post,
   }
   for (const ObjectInstance& o : post.objects) {
     const CorrectionState::Entry& e = out.after.objects.at(o.instance_id);
-    t.world.push_back({o.instance_id, o.model_id, o.X_WO, e.X_WO, e.depends_on,
-                       e.placed_in_segment, e.contacts});
+    t.world.push_back(
+        {o.instance_id, o.model_id, o.X_WO, e.X_WO, e.depends_on, e.placed_in_segment, e.contacts});
   }
   return out;
 }
@@ -929,9 +932,10 @@ std::vector<CorrectedSequence::Output> CorrectedSequence::add(JoinedSegment segm
       o.input_error = e.what();
       content = std::string("error: ") + e.what();
     }
-    std::string& last = published_[k];
-    if (last != content) {
-      last = std::move(content);
+    const std::uint64_t fingerprint = fnv1a64(content);
+    std::uint64_t& last = published_[k];
+    if (last != fingerprint) {
+      last = fingerprint;
       out.push_back(std::move(o));
     }
     // Later segments depend on this one's state only through an unbroken chain.

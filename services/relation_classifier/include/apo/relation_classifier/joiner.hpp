@@ -50,7 +50,8 @@ class WorldModelJoiner {
   std::map<std::uint64_t, WorldModel> pre_;
   std::map<std::uint64_t, WorldModel> post_;
   std::map<std::uint64_t, std::uint64_t> post_stamp_ns_;
-  std::map<std::uint64_t, std::string> handed_out_;
+  // Fingerprints (fnv1a64) of the pre and post content last handed out per segment.
+  std::map<std::uint64_t, std::uint64_t> handed_out_;
 };
 
 }  // namespace apo::relation_classifier

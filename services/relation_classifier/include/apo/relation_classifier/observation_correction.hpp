@@ -113,7 +113,8 @@ class CorrectedSequence {
   std::size_t max_segments_;
   std::map<std::uint64_t, JoinedSegment> segments_;
   std::map<std::uint64_t, CorrectionState> after_;
-  std::map<std::uint64_t, std::string> published_;
+  // Fingerprints (fnv1a64) of the content last put out per segment.
+  std::map<std::uint64_t, std::uint64_t> published_;
 };
 
 }  // namespace apo::relation_classifier

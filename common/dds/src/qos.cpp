@@ -39,6 +39,15 @@ void apply(const Settings& s, Qos& q) {
   q.resource_limits().max_samples_per_instance = s.depth;
   q.resource_limits().max_samples = s.depth * s.max_instances;
   q.resource_limits().allocated_samples = s.depth;
+  if (s.max_instances > 1) {
+    // A history of many instances (one per segment, or per process) keeps a sample of each: its
+    // payloads take the size of the sample, not the type's maximum (the default memory policy,
+    // PREALLOCATED_WITH_REALLOC, reserves fastddsgen's bound for every sequence: 3 MB for an
+    // ExecutionResult, 2.9 MB for a RelationTransition, 585 KB for a TaskPlan, 60 KB for a
+    // WorldModel), so that a stage's memory does not grow by that with every task
+    // (tests/supervision/soak: the executor grew by 3 MB per task).
+    q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
+  }
   if (s.liveliness_lease) {
     q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
     q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kStatusLeaseS);

@@ -2,10 +2,13 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <set>
 #include <stdexcept>
+#include <thread>
 
 #include <gtest/gtest.h>
 
+#include "apo/dds/qos.hpp"
 #include "apo/dds/reader.hpp"
 #include "apo/dds/writer.hpp"
 #include "apo/msg/testing/samples.hpp"
@@ -82,6 +85,53 @@ TEST(WriterReaderTest, ReaderDropsAndCountsInvalidSample) {
   const Health::Snapshot s = p.health().snapshot();
   EXPECT_EQ(s.dropped_invalid, 1u);
   EXPECT_NE(s.last_error.find("segment_id 3 differs from header.segment_id 2"), std::string::npos);
+}
+
+// Histories of many instances (one per segment or process) size each payload to its sample, not to
+// the type's bound (3 MB for an ExecutionResult): tests/supervision/soak saw the executor grow by
+// that per task. The few-sample presets keep Fast DDS's preallocated payloads.
+TEST(QosTest, KeyedHistoriesSizePayloadsToTheirSamples) {
+  namespace rtps = eprosima::fastrtps::rtps;
+  for (const QosPreset preset : {QosPreset::kState, QosPreset::kStatus}) {
+    EXPECT_EQ(writer_qos(preset).endpoint().history_memory_policy,
+              rtps::DYNAMIC_RESERVE_MEMORY_MODE)
+        << to_string(preset);
+    EXPECT_EQ(reader_qos(preset).endpoint().history_memory_policy,
+              rtps::DYNAMIC_RESERVE_MEMORY_MODE)
+        << to_string(preset);
+  }
+  for (const QosPreset preset :
+       {QosPreset::kSensorData, QosPreset::kCapture, QosPreset::kCommand}) {
+    EXPECT_EQ(writer_qos(preset).endpoint().history_memory_policy,
+              rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE)
+        << to_string(preset);
+  }
+}
+
+// A keyed state topic delivers samples far smaller than their type's bound, one per instance,
+// with the dynamic payloads.
+TEST(QosTest, StateSamplesArriveWithDynamicPayloads) {
+  Participant p("participant_test", DdsOptions{.domain_id = testing::test_domain()});
+  Writer<msg::ExecutionResult> w(p, kExecutionResult);
+  Reader<msg::ExecutionResult> r(p, kExecutionResult);
+  ASSERT_TRUE(w.wait_for_readers(1, 5s));
+  for (std::uint64_t segment = 1; segment <= 20; ++segment) {
+    msg::ExecutionResult result = sample<msg::ExecutionResult>();
+    result.segment_id(segment);
+    result.header().segment_id(segment);
+    w.write(result);
+  }
+  std::set<std::uint64_t> segments;
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (segments.size() < 20 && std::chrono::steady_clock::now() < deadline) {
+    if (const std::optional<msg::ExecutionResult> got = r.take()) {
+      EXPECT_EQ(got->steps().size(), sample<msg::ExecutionResult>().steps().size());
+      segments.insert(got->segment_id());
+    } else {
+      std::this_thread::sleep_for(1ms);
+    }
+  }
+  EXPECT_EQ(segments.size(), 20U);
 }
 
 }  // namespace

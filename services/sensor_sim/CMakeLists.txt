@@ -47,7 +47,7 @@ if(BUILD_TESTING)
       test/simulator_test.cpp
       test/params_test.cpp
       test/clock_test.cpp
-    LIBS apo::sensor_sim_core GTest::gmock
+    LIBS apo::sensor_sim_core apo_test_support GTest::gmock
     LABELS sensing)
   apo_add_gtest(sensor_sim_node_test
     SOURCES test/conversions_test.cpp test/node_test.cpp

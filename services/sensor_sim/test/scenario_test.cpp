@@ -9,10 +9,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "temp_dir.hpp"
 #include "test_scenes.hpp"
 
 namespace apo::sensor_sim {
 namespace {
+
+using apo::testing::TempDir;
 
 using testing::box_model;
 using testing::deploy_dir;
@@ -42,26 +45,6 @@ Scenario parse(const nlohmann::json& j) { return scenario_from_json(j, "test.jso
 std::string error_of(const nlohmann::json& j) {
   return thrown_message([&] { parse(j); });
 }
-
-// A scratch directory removed at the end of the test.
-class TempDir {
- public:
-  TempDir()
-      : path_(std::filesystem::temp_directory_path() /
-              ("apo-scenario-test-" + std::to_string(getpid()) + "-" + std::to_string(count++))) {
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  TempDir(TempDir&&) = delete;
-  TempDir& operator=(TempDir&&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  static inline int count = 0;
-  std::filesystem::path path_;
-};
 
 // Every shipped scenario loads and states the path each task is expected to produce.
 TEST(ScenarioTest, ShippedScenariosLoad) {

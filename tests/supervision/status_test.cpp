@@ -231,12 +231,15 @@ TEST(StatusNoServiceTest, AOneShotCallWithNoAnswerExitsNonZero) {
                                     std::to_string(testing::claimed_domain()) + " within "),
             std::string::npos)
       << call.stderr_text();
-  // One discovery announcement period (3 s) and the settle time, not the whole --timeout.
+  // One discovery announcement period (0.5 s in the shipped profile) and the settle time, not
+  // the whole --timeout.
   EXPECT_LT(Clock::now() - start, 6s);
 
-  Process bounded({bin("apo"), "status", "--timeout", "1"}, domain_env());
+  // A --timeout shorter than the announcement period bounds the wait.
+  Process bounded({bin("apo"), "status", "--timeout", "0.3"}, domain_env());
   EXPECT_EQ(bounded.wait(20s), 1);
-  EXPECT_NE(bounded.stderr_text().find(" within 1."), std::string::npos) << bounded.stderr_text();
+  EXPECT_NE(bounded.stderr_text().find(" within 0.3 s"), std::string::npos)
+      << bounded.stderr_text();
 }
 
 }  // namespace

@@ -56,9 +56,9 @@ constexpr const char* kUsage =
     "               or comes back\n"
     "  --json       JSON lines instead of a table\n"
     "  --timeout S  one-shot: the longest wait (default 6)\n"
-    "  --settle S   one-shot: after one discovery announcement period (3 s), print once no new\n"
-    "               participant or heartbeat writer has appeared for S and every writer found\n"
-    "               has sent a heartbeat (default 0.5)\n";
+    "  --settle S   one-shot: after one discovery announcement period (0.5 s in the loopback\n"
+    "               profile), print once no new participant or heartbeat writer has appeared\n"
+    "               for S and every writer found has sent a heartbeat (default 0.5)\n";
 
 // Silence after which a process counts as dead: its liveliness lease (1 s) and half of it again,
 // so that a kill is shown within 2 s (the last heartbeat is at most 250 ms before it).
@@ -289,8 +289,8 @@ double announcement_period_s(dds::Participant& participant) {
 }
 
 // One-shot: listens for one announcement period (a running participant that missed our first
-// announcements shows up by its own periodic one: measured here, discovery of a remote took
-// anywhere from 0.05 s to 3.1 s under load), then until no new participant or heartbeat writer
+// announcements shows up by its own periodic one: with Fast DDS's default period of 3 s,
+// discovery of a remote took anywhere from 0.05 s to 3.1 s under load), then until no new participant or heartbeat writer
 // has appeared for `settle_s` and every matched writer has sent a heartbeat; at most
 // `timeout_s`. Returns how long it listened.
 double wait_for_discovery(dds::Loop& loop, dds::Reader<msg::ServiceStatus>& reader,

@@ -290,9 +290,9 @@ double announcement_period_s(dds::Participant& participant) {
 
 // One-shot: listens for one announcement period (a running participant that missed our first
 // announcements shows up by its own periodic one: with Fast DDS's default period of 3 s,
-// discovery of a remote took anywhere from 0.05 s to 3.1 s under load), then until no new participant or heartbeat writer
-// has appeared for `settle_s` and every matched writer has sent a heartbeat; at most
-// `timeout_s`. Returns how long it listened.
+// discovery of a remote took anywhere from 0.05 s to 3.1 s under load), then until no new
+// participant or heartbeat writer has appeared for `settle_s` and every matched writer has sent a
+// heartbeat; at most `timeout_s`. Returns how long it listened.
 double wait_for_discovery(dds::Loop& loop, dds::Reader<msg::ServiceStatus>& reader,
                           const StatusTable& table, const ParticipantEvents& participants,
                           double listen_s, double settle_s, double timeout_s) {
